@@ -1,0 +1,56 @@
+//! The `stringnet` command-line tool: plan, simulate and analyse 3D-StringNet herding.
+//!
+//! Every subcommand is a `commands::<name>::run(&Args)` that tests call headless. Bad input is an
+//! [`InputError`]: one line on stderr naming the argument or field, exit status 2, nothing written.
+
+mod commands;
+mod input_error;
+mod output;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+pub use input_error::InputError;
+
+/// Plan, simulate and analyse 3D-StringNet herding (Zhang, Chipade, Panagou, ACC 2021).
+#[derive(Debug, Parser)]
+#[command(name = "stringnet", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate a herding scenario (the embedded default one when none is given).
+    Run(commands::run::Args),
+    /// A sphere, hemisphere or plane formation of N defenders with its StringNet.
+    Formation(commands::formation::Args),
+    /// The minimum number of defenders for a swarm radius and an edge-length limit (Algorithm 1).
+    MinDefenders(commands::min_defenders::Args),
+    /// Regenerate the stored table R_rel(N) = R_max / ρ_sn.
+    Table(commands::table::Args),
+    /// The paper's formation figures (Figs. 3, 4, 5) as PNG with their CSV data.
+    Figures(commands::figures::Args),
+    /// Dominance regions: where the defenders are guaranteed to gather in time (paper §V).
+    Dominance(commands::dominance::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return input_error::report_clap(&e),
+    };
+    let result = match &cli.command {
+        Command::Run(a) => commands::run::run(a),
+        Command::Formation(a) => commands::formation::run(a),
+        Command::MinDefenders(a) => commands::min_defenders::run(a),
+        Command::Table(a) => commands::table::run(a),
+        Command::Figures(a) => commands::figures::run(a),
+        Command::Dominance(a) => commands::dominance::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => input_error::report(&e),
+    }
+}

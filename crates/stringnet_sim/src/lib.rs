@@ -1,0 +1,14 @@
+//! Stateful simulation of 3D-StringNet herding: the world, the step pipeline, the four phases,
+//! controllers, attacker policies, scenarios and recorders.
+
+pub mod agent;
+pub mod attackers;
+pub mod mission;
+pub mod net_contact;
+pub mod perception;
+pub mod phases;
+pub mod recorder;
+pub mod scenario;
+pub mod tracking;
+pub mod virtual_body;
+pub mod world;
