@@ -4,6 +4,7 @@
 //! [`InputError`]: one line on stderr naming the argument or field, exit status 2, nothing written.
 
 mod commands;
+mod figures;
 mod input_error;
 mod output;
 
