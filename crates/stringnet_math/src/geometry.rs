@@ -540,7 +540,7 @@ mod tests {
             match (moving, fixed) {
                 (Some(m), Some((t, w))) => {
                     prop_assert!((m.t - t).abs() < 1e-9, "{} vs {t}", m.t);
-                    for k in 0..3 { prop_assert!((m.bary[k] - w[k]).abs() < 1e-7); }
+                    for (mk, wk) in m.bary.iter().zip(w) { prop_assert!((mk - wk).abs() < 1e-7); }
                     prop_assert_eq!(m.from_side, s0.signum());
                 }
                 (None, None) => {}
