@@ -1,1 +1,387 @@
-//! (module under construction: see ARCHITECTURE.md)
+//! Impenetrable nets: attacker–net contacts resolved over one integration step (SPEC "Attackers",
+//! ARCHITECTURE step 5 "Constrain").
+//!
+//! An attached net face is never crossed. "Crossed" is judged in the face's moving frame: with
+//! the attacker going `p0 → p1` and the face's corners (defenders) `a0,b0,c0 → a1,b1,c1` over the
+//! step, all linearly in the step fraction `t`, the attacker must not pass through the triangle
+//! (`stringnet_math::geometry::point_crosses_moving_triangle`, the coplanarity cubic). So a face
+//! that sweeps over a slow attacker is a crossing too.
+//!
+//! Resolution of a crossing of face `f` with barycentric weights `w` at `t*`: the attacker is put
+//! at the same barycentric point of the face at the end of the step, `x1 = Σ w_k c_k(1)`, moved
+//! `skin_m` off the face toward the side it came from, `p1 = x1 + s·skin·n̂1`; the component of its
+//! velocity relative to the face point (`v_f = Σ w_k v_k(1)`, barycentric interpolation of the
+//! corner velocities) along the face normal is removed when it points into the face. The new
+//! motion `p0 → p1` is tested again (up to [`MAX_PASSES`] times), so a resolution next to an edge
+//! cannot push the attacker through the neighbouring face. If crossings remain after the last pass
+//! (never seen in the tests), the attacker is carried with the face point it was nearest at the
+//! start of the step and the case is counted in [`ContactSummary::unresolved`].
+//!
+//! Edges are the borders of the faces: the crossing test counts a path through an edge or a
+//! corner of a face (closed triangle). A string edge that borders no face is not a barrier for a
+//! point attacker (it is crossed only on a set of measure zero).
+//!
+//! Culling: a bounding sphere per face (its six corner positions over the step) and per attacker
+//! path (the segment `p0 p1`), and one for the whole net; only overlapping pairs are tested.
+//!
+//! # References
+//! - Zhang, Chipade, Panagou, ACC 2021, Definition 1 (the StringNet as a physical barrier).
+//! - X. Provot, *Collision and self-collision handling in cloth model dedicated to design
+//!   garments*, Graphics Interface 1997 (continuous point–triangle collision).
+
+use stringnet_math::Vec3;
+use stringnet_math::geometry::{MovingCrossing, closest_point_on_triangle, point_crosses_moving_triangle};
+use stringnet_math::param::{ParamError, positive};
+
+/// How many times one attacker's corrected motion is re-tested within a step.
+pub const MAX_PASSES: usize = 4;
+
+/// The attached net over one step: corner (defender) positions at both ends of the step, corner
+/// velocities at the end, and the attached faces (indices into the corner arrays).
+#[derive(Debug, Clone, Copy)]
+pub struct NetStep<'a> {
+    /// Corner positions [m; world] at the start of the step.
+    pub corners_before_m: &'a [Vec3],
+    /// Corner positions [m; world] at the end of the step.
+    pub corners_after_m: &'a [Vec3],
+    /// Corner velocities [m/s; world] at the end of the step.
+    pub corner_velocities_after_mps: &'a [Vec3],
+    /// Attached faces `[j, k, l]` by corner index.
+    pub faces: &'a [[usize; 3]],
+}
+
+/// One resolved contact (time-free; the caller knows the step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactEvent {
+    /// Attacker index.
+    pub attacker: usize,
+    /// Index of the face in [`NetStep::faces`].
+    pub face: usize,
+    /// Where the attacker was put [m; world], `skin_m` off the face.
+    pub point_m: Vec3,
+    /// `true` when this attacker had no contact in the previous `onset_gap_steps` steps: the
+    /// start of a contact episode (an attacker pushing on the net touches it every few steps).
+    pub onset: bool,
+}
+
+/// Totals of one call to [`NetContactResolver::resolve`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ContactSummary {
+    /// Number of resolved contacts (events pushed).
+    pub contacts: usize,
+    /// Contacts that started an episode (`onset`).
+    pub onsets: usize,
+    /// Attackers whose motion still crossed a face after [`MAX_PASSES`] passes and were carried
+    /// with the net instead.
+    pub unresolved: usize,
+}
+
+/// Checked parameters of the contact resolver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NetContactParams {
+    skin_m: f64,
+    onset_gap_steps: u32,
+}
+
+impl NetContactParams {
+    /// `skin_m` (> 0, m): how far off a face a stopped attacker is put, on the side it came from
+    /// (default 1e-3 m, far below any physical scale yet far above round-off at 1 km);
+    /// `onset_gap_steps`: contact-free steps that separate two contact episodes (default 10).
+    pub fn new(skin_m: f64, onset_gap_steps: u32) -> Result<Self, ParamError> {
+        Ok(Self { skin_m: positive("skin_m", skin_m)?, onset_gap_steps })
+    }
+
+    /// Offset of a stopped attacker from the face, m.
+    pub fn skin_m(&self) -> f64 {
+        self.skin_m
+    }
+}
+
+impl Default for NetContactParams {
+    fn default() -> Self {
+        Self { skin_m: 1e-3, onset_gap_steps: 10 }
+    }
+}
+
+/// Resolves attacker–net contacts step after step; holds scratch memory (face bounding spheres)
+/// and, per attacker, the steps since its last contact (for [`ContactEvent::onset`]).
+#[derive(Debug, Clone, Default)]
+pub struct NetContactResolver {
+    params: NetContactParams,
+    face_spheres: Vec<(Vec3, f64)>,
+    steps_since_contact: Vec<u32>,
+}
+
+impl NetContactResolver {
+    /// A resolver with the given parameters.
+    pub fn new(params: NetContactParams) -> Self {
+        Self { params, face_spheres: Vec::new(), steps_since_contact: Vec::new() }
+    }
+
+    /// Resolve the contacts of one step. `attackers_before_m` are the attackers' positions at the
+    /// start of the step; `positions_m` and `velocities_mps` hold their integrated states at the
+    /// end and are corrected in place. Events are appended to `events` (in attacker order). Faces
+    /// naming a corner out of range are ignored.
+    pub fn resolve(
+        &mut self,
+        net: &NetStep<'_>,
+        attackers_before_m: &[Vec3],
+        positions_m: &mut [Vec3],
+        velocities_mps: &mut [Vec3],
+        events: &mut Vec<ContactEvent>,
+    ) -> ContactSummary {
+        let n_att = attackers_before_m.len().min(positions_m.len()).min(velocities_mps.len());
+        if self.steps_since_contact.len() != n_att {
+            self.steps_since_contact = vec![u32::MAX; n_att];
+        }
+        let mut summary = ContactSummary::default();
+        let net_sphere = self.build_face_spheres(net);
+        for i in 0..n_att {
+            let hits_before = summary.contacts;
+            self.resolve_one(
+                net,
+                net_sphere,
+                i,
+                attackers_before_m[i],
+                positions_m,
+                velocities_mps,
+                events,
+                &mut summary,
+            );
+            let s = &mut self.steps_since_contact[i];
+            *s = if summary.contacts > hits_before { 0 } else { s.saturating_add(1) };
+        }
+        summary
+    }
+
+    /// Bounding spheres of every face over the step (invalid faces get radius −1) and of the
+    /// whole net.
+    fn build_face_spheres(&mut self, net: &NetStep<'_>) -> Option<(Vec3, f64)> {
+        self.face_spheres.clear();
+        let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+        for face in net.faces {
+            let Some((tri0, tri1)) = face_corners(net, *face) else {
+                self.face_spheres.push((Vec3::ZERO, -1.0));
+                continue;
+            };
+            let centre = (tri0[0] + tri0[1] + tri0[2] + tri1[0] + tri1[1] + tri1[2]) / 6.0;
+            let radius = tri0.iter().chain(&tri1).map(|v| v.distance(centre)).fold(0.0, f64::max);
+            for v in tri0.iter().chain(&tri1) {
+                lo = lo.min(*v);
+                hi = hi.max(*v);
+            }
+            self.face_spheres.push((centre, radius));
+        }
+        (lo.x <= hi.x).then(|| (0.5 * (lo + hi), 0.5 * (hi - lo).length()))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn resolve_one(
+        &self,
+        net: &NetStep<'_>,
+        net_sphere: Option<(Vec3, f64)>,
+        i: usize,
+        p0: Vec3,
+        positions_m: &mut [Vec3],
+        velocities_mps: &mut [Vec3],
+        events: &mut Vec<ContactEvent>,
+        summary: &mut ContactSummary,
+    ) {
+        let Some((net_c, net_r)) = net_sphere else { return };
+        let skin = self.params.skin_m;
+        let mut last_face = None;
+        for _ in 0..MAX_PASSES {
+            let p1 = positions_m[i];
+            let seg_c = 0.5 * (p0 + p1);
+            let seg_r = 0.5 * p0.distance(p1) + skin;
+            if seg_c.distance(net_c) > seg_r + net_r {
+                return;
+            }
+            let Some((f, hit)) = self.earliest_crossing(net, p0, p1, seg_c, seg_r) else { return };
+            let Some((_, tri1)) = face_corners(net, net.faces[f]) else { return };
+            let [j, k, l] = net.faces[f];
+            let x1 = hit.bary[0] * tri1[0] + hit.bary[1] * tri1[1] + hit.bary[2] * tri1[2];
+            let n = (tri1[1] - tri1[0]).cross(tri1[2] - tri1[0]);
+            let n_hat = if n.length_squared() > 0.0 { n.normalize() } else { Vec3::ZERO };
+            let v_face = velocity_at(net, [j, k, l], hit.bary);
+            positions_m[i] = x1 + hit.from_side * skin * n_hat;
+            let rel_n = (velocities_mps[i] - v_face).dot(n_hat);
+            if rel_n * hit.from_side < 0.0 {
+                velocities_mps[i] -= rel_n * n_hat;
+            }
+            let onset = self.steps_since_contact.get(i).is_none_or(|s| *s > self.params.onset_gap_steps)
+                && last_face.is_none();
+            events.push(ContactEvent { attacker: i, face: f, point_m: positions_m[i], onset });
+            summary.contacts += 1;
+            summary.onsets += usize::from(onset);
+            last_face = Some(f);
+        }
+        // Still crossing after the last pass: carry the attacker with the face point it was
+        // nearest at the start of the step.
+        let p1 = positions_m[i];
+        let seg_c = 0.5 * (p0 + p1);
+        let seg_r = 0.5 * p0.distance(p1) + skin;
+        if self.earliest_crossing(net, p0, p1, seg_c, seg_r).is_none() {
+            return;
+        }
+        if let Some(f) = last_face
+            && let Some((tri0, tri1)) = face_corners(net, net.faces[f])
+        {
+            let (x0, w) = closest_point_on_triangle(p0, tri0[0], tri0[1], tri0[2]);
+            let x1 = w[0] * tri1[0] + w[1] * tri1[1] + w[2] * tri1[2];
+            positions_m[i] = x1 + (p0 - x0);
+            velocities_mps[i] = velocity_at(net, net.faces[f], w);
+        }
+        summary.unresolved += 1;
+    }
+
+    /// The earliest crossing of the attacker path `p0 → p1` among faces whose bounding sphere
+    /// overlaps the path's.
+    fn earliest_crossing(
+        &self,
+        net: &NetStep<'_>,
+        p0: Vec3,
+        p1: Vec3,
+        seg_c: Vec3,
+        seg_r: f64,
+    ) -> Option<(usize, MovingCrossing)> {
+        let mut best: Option<(usize, MovingCrossing)> = None;
+        for (f, (c, r)) in self.face_spheres.iter().enumerate() {
+            if *r < 0.0 || seg_c.distance_squared(*c) > (seg_r + r) * (seg_r + r) {
+                continue;
+            }
+            let Some((tri0, tri1)) = face_corners(net, net.faces[f]) else { continue };
+            if let Some(hit) = point_crosses_moving_triangle(p0, p1, tri0, tri1)
+                && best.is_none_or(|(_, b)| hit.t < b.t)
+            {
+                best = Some((f, hit));
+            }
+        }
+        best
+    }
+}
+
+/// A face's corners at the start and at the end of the step; `None` if an index is out of range.
+fn face_corners(net: &NetStep<'_>, [j, k, l]: [usize; 3]) -> Option<([Vec3; 3], [Vec3; 3])> {
+    let b = net.corners_before_m;
+    let a = net.corners_after_m;
+    Some(([*b.get(j)?, *b.get(k)?, *b.get(l)?], [*a.get(j)?, *a.get(k)?, *a.get(l)?]))
+}
+
+/// Barycentric interpolation of the corner velocities at the end of the step (0 if out of range).
+fn velocity_at(net: &NetStep<'_>, [j, k, l]: [usize; 3], w: [f64; 3]) -> Vec3 {
+    let v = |m: usize| net.corner_velocities_after_mps.get(m).copied().unwrap_or(Vec3::ZERO);
+    w[0] * v(j) + w[1] * v(k) + w[2] * v(l)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square_net() -> (Vec<Vec3>, Vec<[usize; 3]>) {
+        let v = vec![
+            Vec3::new(-10.0, -10.0, 0.0),
+            Vec3::new(10.0, -10.0, 0.0),
+            Vec3::new(10.0, 10.0, 0.0),
+            Vec3::new(-10.0, 10.0, 0.0),
+        ];
+        (v, vec![[0, 1, 2], [0, 2, 3]])
+    }
+
+    #[test]
+    fn attacker_through_static_face_is_stopped_and_loses_normal_velocity() {
+        let (v, f) = square_net();
+        let vel = vec![Vec3::ZERO; 4];
+        let net = NetStep {
+            corners_before_m: &v,
+            corners_after_m: &v,
+            corner_velocities_after_mps: &vel,
+            faces: &f,
+        };
+        let mut r = NetContactResolver::new(NetContactParams::default());
+        let before = [Vec3::new(1.0, 2.0, 0.05)];
+        let mut pos = [Vec3::new(1.1, 2.0, -0.01)];
+        let mut velo = [Vec3::new(6.0, 0.0, -6.0)];
+        let mut ev = Vec::new();
+        let s = r.resolve(&net, &before, &mut pos, &mut velo, &mut ev);
+        assert_eq!((s.contacts, s.onsets, s.unresolved), (1, 1, 0));
+        assert!((pos[0].z - 1e-3).abs() < 1e-12, "{}", pos[0]);
+        assert_eq!(velo[0], Vec3::new(6.0, 0.0, 0.0));
+        assert_eq!(ev[0].attacker, 0);
+        // Pressing again right away is a contact but not a new episode.
+        let before = pos;
+        pos[0].z -= 0.01;
+        let s = r.resolve(&net, &before, &mut pos, &mut velo, &mut ev);
+        assert_eq!((s.contacts, s.onsets), (1, 0));
+    }
+
+    #[test]
+    fn face_sweeping_over_still_attacker_carries_it() {
+        let (v0, f) = square_net();
+        let v1: Vec<Vec3> = v0.iter().map(|x| *x + Vec3::new(0.0, 0.0, 0.5)).collect();
+        let vel = vec![Vec3::new(0.0, 0.0, 50.0); 4];
+        let net = NetStep {
+            corners_before_m: &v0,
+            corners_after_m: &v1,
+            corner_velocities_after_mps: &vel,
+            faces: &f,
+        };
+        let mut r = NetContactResolver::new(NetContactParams::default());
+        let before = [Vec3::new(3.0, -4.0, 0.2)];
+        let mut pos = before;
+        let mut velo = [Vec3::ZERO];
+        let mut ev = Vec::new();
+        let s = r.resolve(&net, &before, &mut pos, &mut velo, &mut ev);
+        assert_eq!(s.contacts, 1);
+        assert!((pos[0] - Vec3::new(3.0, -4.0, 0.501)).length() < 1e-9, "{}", pos[0]);
+        assert!((velo[0] - Vec3::new(0.0, 0.0, 50.0)).length() < 1e-9);
+    }
+
+    #[test]
+    fn far_attackers_and_moving_away_are_untouched() {
+        let (v, f) = square_net();
+        let vel = vec![Vec3::ZERO; 4];
+        let net = NetStep {
+            corners_before_m: &v,
+            corners_after_m: &v,
+            corner_velocities_after_mps: &vel,
+            faces: &f,
+        };
+        let mut r = NetContactResolver::new(NetContactParams::default());
+        let before = [Vec3::new(100.0, 0.0, 1.0), Vec3::new(0.0, 0.0, 0.5), Vec3::new(11.0, 0.0, 0.5)];
+        let mut pos = [Vec3::new(100.0, 0.0, -1.0), Vec3::new(0.0, 0.0, 1.5), Vec3::new(11.0, 0.0, -0.5)];
+        let expect = pos;
+        let mut velo = [Vec3::ONE; 3];
+        let mut ev = Vec::new();
+        let s = r.resolve(&net, &before, &mut pos, &mut velo, &mut ev);
+        assert_eq!(s, ContactSummary::default());
+        assert_eq!(pos, expect);
+    }
+
+    #[test]
+    fn through_shared_edge_is_stopped() {
+        let (v, f) = square_net();
+        let vel = vec![Vec3::ZERO; 4];
+        let net = NetStep {
+            corners_before_m: &v,
+            corners_after_m: &v,
+            corner_velocities_after_mps: &vel,
+            faces: &f,
+        };
+        let mut r = NetContactResolver::new(NetContactParams::default());
+        // Exactly through the diagonal (shared edge 0–2) and through corner 0.
+        let before = [Vec3::new(2.0, 2.0, 1.0), Vec3::new(-10.0, -10.0, 1.0)];
+        let mut pos = [Vec3::new(2.0, 2.0, -1.0), Vec3::new(-10.0, -10.0, -1.0)];
+        let mut velo = [Vec3::new(0.0, 0.0, -1.0); 2];
+        let mut ev = Vec::new();
+        let s = r.resolve(&net, &before, &mut pos, &mut velo, &mut ev);
+        assert_eq!(s.contacts, 2);
+        assert!(pos.iter().all(|p| p.z > 0.0));
+    }
+
+    #[test]
+    fn bad_skin_is_rejected_naming_the_field() {
+        assert!(NetContactParams::new(0.0, 10).unwrap_err().to_string().starts_with("skin_m"));
+        assert!(NetContactParams::new(-1.0, 10).is_err());
+    }
+}
