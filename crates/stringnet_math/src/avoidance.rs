@@ -1,1 +1,403 @@
-//! (module under construction: see ARCHITECTURE.md)
+//! Blending function, avoidance potential and pairwise avoidance acceleration (digest §2; [TRO]
+//! eqs. 5, 7, 8).
+//!
+//! Blending (C¹ bump), with `Δ = R̄ − R̲`:
+//! `σ(R) = 1` for `R ≤ R̲`, `A3 R³ + A2 R² + A1 R + A0` on `[R̲, R̄]`, `0` for `R ≥ R̄`, where
+//! `A3 = 2/Δ³`, `A2 = −3(R̄ + R̲)/Δ³`, `A1 = 6 R̄ R̲/Δ³`, `A0 = R̄²(R̄ − 3R̲)/Δ³`.
+//!
+//! Potential with singular distances `w0 = R̲^∞ < R̆ < R̄^∞` (`R̆` the desired distance),
+//! `w1 = (R̆ − w0)/(R̄^∞ − R̆)`, `w2 = w1 R̄^∞`, `x = (w1 R − w2)/(R − w0)`:
+//! `W(R) = ln |x + 1/x|` (the argument read as an absolute value: `x < 0` inside `(w0, R̄^∞)`),
+//! `∂W/∂R = −(w2 − w1 w0) K1 / ((w0 − R)(w1 R − w2) K2)`,
+//! `K1 = (w1 R − w2)² − (R − w0)²`, `K2 = (w1 R − w2)² + (R − w0)²`.
+//! `∂W/∂R` is 0 at `R̆`, negative (repulsive) below and positive above; it rises monotonically
+//! from `−∞` at `w0` to `+∞` at `R̄^∞`, so the digest's clip at the distances where it equals `∓ν`
+//! is the clamp of `∂W/∂R` to `[−ν, ν]` (and `∓ν` outside `(w0, R̄^∞)`).
+//!
+//! Pairwise acceleration of agent `i` with respect to object `j` at distance `R = |r_i − r_j|`:
+//! `u_p = −ζ (v_i − v_j)_closing − μ (r_i − r_j)/R · clip_ν(∂W/∂R)`, blended as `σ(R) u_p`.
+//! Decision: the damping acts only on the radial closing component of the relative velocity
+//! (continuous, and it never resists the sideways motion that resolves a crossing); [CODE]
+//! likewise damps only closing pairs.
+//!
+//! # References
+//! - Chipade, Panagou, *Multi-agent planning and control for swarm herding in 2D obstacle
+//!   environments under bounded inputs*, IEEE T-RO 37(6), 2021, eqs. 5, 7, 8.
+//! - Chipade, Panagou, *Herding an adversarial swarm in an obstacle environment*, CDC 2019, eq. 1.
+
+use crate::Vec3;
+use crate::param::{ParamError, non_negative, positive};
+
+/// Coefficients `[A0, A1, A2, A3]` of the blending cubic on `[inner_m, outer_m]` (digest §2.1).
+///
+/// ```
+/// use stringnet_math::avoidance::blend_coefficients;
+/// let [a0, a1, a2, a3] = blend_coefficients(1.0, 3.0);
+/// assert_eq!([a0, a1, a2, a3], [0.0, 2.25, -1.5, 0.25]);
+/// ```
+pub fn blend_coefficients(inner_m: f64, outer_m: f64) -> [f64; 4] {
+    let delta3 = (outer_m - inner_m).powi(3);
+    [
+        outer_m * outer_m * (outer_m - 3.0 * inner_m) / delta3,
+        6.0 * outer_m * inner_m / delta3,
+        -3.0 * (outer_m + inner_m) / delta3,
+        2.0 / delta3,
+    ]
+}
+
+/// Blending function `σ(R)` (digest §2.1): 1 up to `inner_m`, 0 from `outer_m`, the C¹ cubic
+/// between (evaluated as `1 − 3s² + 2s³`, `s = (R − R̲)/Δ`, which equals the `A`-polynomial).
+/// Requires `inner_m < outer_m`.
+///
+/// ```
+/// use stringnet_math::avoidance::blend_sigma;
+/// assert_eq!(blend_sigma(0.5, 1.0, 3.0), 1.0);
+/// assert_eq!(blend_sigma(2.0, 1.0, 3.0), 0.5);
+/// assert_eq!(blend_sigma(3.5, 1.0, 3.0), 0.0);
+/// ```
+#[inline]
+pub fn blend_sigma(distance_m: f64, inner_m: f64, outer_m: f64) -> f64 {
+    if distance_m <= inner_m {
+        1.0
+    } else if distance_m >= outer_m {
+        0.0
+    } else {
+        let s = (distance_m - inner_m) / (outer_m - inner_m);
+        1.0 - s * s * (3.0 - 2.0 * s)
+    }
+}
+
+/// The potential's three distances: singular at `lower_singular_m` (`w0`) and
+/// `upper_singular_m` (`R̄^∞`), minimal at `desired_m` (`R̆`). Validated
+/// `0 ≤ w0 < R̆ < R̄^∞`, all finite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PotentialShape {
+    lower_singular_m: f64,
+    desired_m: f64,
+    upper_singular_m: f64,
+}
+
+impl PotentialShape {
+    /// Checked shape; the error names the parameter out of order.
+    ///
+    /// ```
+    /// use stringnet_math::avoidance::PotentialShape;
+    /// assert!(PotentialShape::new(1.0, 20.0, 40.0).is_ok());
+    /// assert_eq!(PotentialShape::new(1.0, 50.0, 40.0).unwrap_err().field, "desired_m");
+    /// ```
+    pub fn new(lower_singular_m: f64, desired_m: f64, upper_singular_m: f64) -> Result<Self, ParamError> {
+        let w0 = non_negative("lower_singular_m", lower_singular_m)?;
+        let desired = positive("desired_m", desired_m)?;
+        let upper = positive("upper_singular_m", upper_singular_m)?;
+        if desired <= w0 || desired >= upper {
+            return Err(ParamError::new(
+                "desired_m",
+                desired,
+                format!("in (lower_singular_m, upper_singular_m) = ({w0}, {upper})"),
+            ));
+        }
+        Ok(Self { lower_singular_m: w0, desired_m: desired, upper_singular_m: upper })
+    }
+
+    /// `w0 = R̲^∞`, m.
+    pub fn lower_singular_m(&self) -> f64 {
+        self.lower_singular_m
+    }
+
+    /// `R̆`, m.
+    pub fn desired_m(&self) -> f64 {
+        self.desired_m
+    }
+
+    /// `R̄^∞`, m.
+    pub fn upper_singular_m(&self) -> f64 {
+        self.upper_singular_m
+    }
+
+    fn w1_w2(&self) -> (f64, f64) {
+        let w1 = (self.desired_m - self.lower_singular_m) / (self.upper_singular_m - self.desired_m);
+        (w1, w1 * self.upper_singular_m)
+    }
+}
+
+/// Potential `W(R) = ln |x + 1/x|` (digest §2.2); `None` outside the open interval
+/// `(w0, R̄^∞)` where it is singular. Its minimum is `ln 2` at `R̆`.
+///
+/// ```
+/// use stringnet_math::avoidance::{PotentialShape, potential_w};
+/// let shape = PotentialShape::new(1.0, 20.0, 40.0).unwrap();
+/// assert!((potential_w(20.0, &shape).unwrap() - 2f64.ln()).abs() < 1e-15);
+/// assert_eq!(potential_w(0.5, &shape), None);
+/// ```
+pub fn potential_w(distance_m: f64, shape: &PotentialShape) -> Option<f64> {
+    let (w0, upper) = (shape.lower_singular_m, shape.upper_singular_m);
+    if !(distance_m > w0 && distance_m < upper) {
+        return None;
+    }
+    let (w1, w2) = shape.w1_w2();
+    let x = (w1 * distance_m - w2) / (distance_m - w0);
+    Some((x + 1.0 / x).abs().ln())
+}
+
+/// `∂W/∂R` (digest §2.2); `None` outside `(w0, R̄^∞)`.
+///
+/// ```
+/// use stringnet_math::avoidance::{PotentialShape, potential_gradient};
+/// let shape = PotentialShape::new(1.0, 20.0, 40.0).unwrap();
+/// assert!(potential_gradient(20.0, &shape).unwrap().abs() < 1e-15);
+/// assert!(potential_gradient(5.0, &shape).unwrap() < 0.0); // repulsive below R̆
+/// ```
+pub fn potential_gradient(distance_m: f64, shape: &PotentialShape) -> Option<f64> {
+    let w0 = shape.lower_singular_m;
+    if !(distance_m > w0 && distance_m < shape.upper_singular_m) {
+        return None;
+    }
+    let (w1, w2) = shape.w1_w2();
+    let a = w1 * distance_m - w2;
+    let b = distance_m - w0;
+    let k1 = a * a - b * b;
+    let k2 = a * a + b * b;
+    Some(-(w2 - w1 * w0) * k1 / ((w0 - distance_m) * a * k2))
+}
+
+/// `∂W/∂R` clipped to `[−ν, ν]`, `−ν` at or below `w0` and `+ν` at or beyond `R̄^∞` (digest §2.2).
+///
+/// ```
+/// use stringnet_math::avoidance::{PotentialShape, potential_gradient_clipped};
+/// let shape = PotentialShape::new(1.0, 20.0, 40.0).unwrap();
+/// assert_eq!(potential_gradient_clipped(0.0, &shape, 100.0), -100.0);
+/// assert_eq!(potential_gradient_clipped(1.0 + 1e-9, &shape, 100.0), -100.0);
+/// assert_eq!(potential_gradient_clipped(45.0, &shape, 100.0), 100.0);
+/// ```
+#[inline]
+pub fn potential_gradient_clipped(distance_m: f64, shape: &PotentialShape, clip_nu: f64) -> f64 {
+    if distance_m <= shape.lower_singular_m {
+        -clip_nu
+    } else if distance_m >= shape.upper_singular_m {
+        clip_nu
+    } else {
+        potential_gradient(distance_m, shape).map_or(-clip_nu, |g| g.clamp(-clip_nu, clip_nu))
+    }
+}
+
+/// Parameters of the blended pairwise avoidance `σ(R) u_p` (digest §2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AvoidanceParams {
+    /// `R̲` of the blending function, m: full strength at or below.
+    pub blend_inner_m: f64,
+    /// `R̄` of the blending function, m: no effect at or beyond.
+    pub blend_outer_m: f64,
+    /// The potential's distances.
+    pub shape: PotentialShape,
+    /// Potential gain μ, (m/s²) per unit of `∂W/∂R` (1/m).
+    pub gain_mu: f64,
+    /// Damping ζ of the radial closing speed, 1/s.
+    pub damping_zeta: f64,
+    /// Clip ν of `∂W/∂R`, 1/m.
+    pub clip_nu: f64,
+}
+
+impl AvoidanceParams {
+    /// Checked parameters: `0 ≤ blend_inner_m < blend_outer_m`, `gain_mu ≥ 0`, `damping_zeta ≥ 0`,
+    /// `clip_nu > 0`.
+    pub fn new(
+        blend_inner_m: f64,
+        blend_outer_m: f64,
+        shape: PotentialShape,
+        gain_mu: f64,
+        damping_zeta: f64,
+        clip_nu: f64,
+    ) -> Result<Self, ParamError> {
+        let inner = non_negative("blend_inner_m", blend_inner_m)?;
+        let outer = positive("blend_outer_m", blend_outer_m)?;
+        if outer <= inner {
+            return Err(ParamError::new("blend_outer_m", outer, format!("> blend_inner_m = {inner}")));
+        }
+        Ok(Self {
+            blend_inner_m: inner,
+            blend_outer_m: outer,
+            shape,
+            gain_mu: non_negative("gain_mu", gain_mu)?,
+            damping_zeta: non_negative("damping_zeta", damping_zeta)?,
+            clip_nu: positive("clip_nu", clip_nu)?,
+        })
+    }
+
+    /// Defender–defender defaults (decision, no source gives them): blending 6 → 15 m, potential
+    /// singular at 1 m (two 0.5 m bodies touching) and 60 m, desired 30 m (beyond the blending
+    /// range, so the term is purely repulsive wherever it acts), μ = 20 m²/s², ζ = 1 1/s,
+    /// ν = 10 1/m. Formation neighbours sit well beyond 15 m, so it is silent in formation.
+    pub fn defender_default() -> Self {
+        Self {
+            blend_inner_m: 6.0,
+            blend_outer_m: 15.0,
+            shape: PotentialShape { lower_singular_m: 1.0, desired_m: 30.0, upper_singular_m: 60.0 },
+            gain_mu: 20.0,
+            damping_zeta: 1.0,
+            clip_nu: 10.0,
+        }
+    }
+}
+
+/// Unblended avoidance acceleration `u_p` of agent `i` (at `r_i`, `v_i`) with respect to object
+/// `j` (digest §2.2, eq. 8), radial closing damping only. Zero when the two coincide.
+///
+/// ```
+/// use stringnet_math::{Vec3, avoidance::{AvoidanceParams, avoidance_accel_unblended}};
+/// let p = AvoidanceParams::defender_default();
+/// let u = avoidance_accel_unblended(Vec3::ZERO, Vec3::ZERO, Vec3::new(5.0, 0.0, 0.0), Vec3::ZERO, &p);
+/// assert!(u.x < 0.0 && u.y == 0.0 && u.z == 0.0); // pushed away from j
+/// ```
+#[inline]
+pub fn avoidance_accel_unblended(
+    r_i_m: Vec3,
+    v_i_mps: Vec3,
+    r_j_m: Vec3,
+    v_j_mps: Vec3,
+    params: &AvoidanceParams,
+) -> Vec3 {
+    let d = r_i_m - r_j_m;
+    let distance = d.length();
+    if distance <= 0.0 {
+        return Vec3::ZERO;
+    }
+    unblended_at(d / distance, distance, v_i_mps - v_j_mps, params)
+}
+
+#[inline]
+fn unblended_at(n: Vec3, distance_m: f64, v_rel: Vec3, params: &AvoidanceParams) -> Vec3 {
+    let closing = v_rel.dot(n).min(0.0);
+    let g = potential_gradient_clipped(distance_m, &params.shape, params.clip_nu);
+    -params.damping_zeta * closing * n - params.gain_mu * g * n
+}
+
+/// Blended avoidance acceleration `σ(R) u_p` of agent `i` with respect to object `j`.
+///
+/// ```
+/// use stringnet_math::{Vec3, avoidance::{AvoidanceParams, avoidance_accel}};
+/// let p = AvoidanceParams::defender_default();
+/// let far = avoidance_accel(Vec3::ZERO, Vec3::ZERO, Vec3::new(20.0, 0.0, 0.0), Vec3::ZERO, &p);
+/// assert_eq!(far, Vec3::ZERO); // beyond the blending range
+/// ```
+#[inline]
+pub fn avoidance_accel(
+    r_i_m: Vec3,
+    v_i_mps: Vec3,
+    r_j_m: Vec3,
+    v_j_mps: Vec3,
+    params: &AvoidanceParams,
+) -> Vec3 {
+    let d = r_i_m - r_j_m;
+    let d2 = d.length_squared();
+    if d2 >= params.blend_outer_m * params.blend_outer_m || d2 <= 0.0 {
+        return Vec3::ZERO;
+    }
+    let distance = d2.sqrt();
+    let sigma = blend_sigma(distance, params.blend_inner_m, params.blend_outer_m);
+    sigma * unblended_at(d / distance, distance, v_i_mps - v_j_mps, params)
+}
+
+/// `Σ_j σ(R_ij) u_p(i, j)` over every other agent `j ≠ own_index` of `positions_m` /
+/// `velocities_mps` (same length) within the blending range: the defender–defender term of
+/// `u_col`. Agents beyond `blend_outer_m` are culled on the squared distance.
+///
+/// ```
+/// use stringnet_math::{Vec3, avoidance::{AvoidanceParams, avoidance_accel_against_all}};
+/// let p = AvoidanceParams::defender_default();
+/// let pos = [Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0), Vec3::new(-3.0, 0.0, 0.0)];
+/// let vel = [Vec3::ZERO; 3];
+/// // Pushed equally from both sides: no net push.
+/// assert!(avoidance_accel_against_all(0, &pos, &vel, &p).length() < 1e-12);
+/// ```
+pub fn avoidance_accel_against_all(
+    own_index: usize,
+    positions_m: &[Vec3],
+    velocities_mps: &[Vec3],
+    params: &AvoidanceParams,
+) -> Vec3 {
+    let (Some(&r_i), Some(&v_i)) = (positions_m.get(own_index), velocities_mps.get(own_index)) else {
+        return Vec3::ZERO;
+    };
+    positions_m
+        .iter()
+        .zip(velocities_mps)
+        .enumerate()
+        .filter(|&(j, _)| j != own_index)
+        .fold(Vec3::ZERO, |acc, (_, (&r_j, &v_j))| acc + avoidance_accel(r_i, v_i, r_j, v_j, params))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn blend_matches_its_coefficients_and_is_c1() {
+        let (lo, hi) = (6.0, 15.0);
+        let [a0, a1, a2, a3] = blend_coefficients(lo, hi);
+        for k in 0..=100 {
+            let r = lo + (hi - lo) * f64::from(k) / 100.0;
+            let poly = ((a3 * r + a2) * r + a1) * r + a0;
+            assert!((poly - blend_sigma(r, lo, hi)).abs() < 1e-12, "R = {r}");
+        }
+        // Zero slope at both ends.
+        let h = 1e-6;
+        assert!((blend_sigma(lo + h, lo, hi) - 1.0).abs() < 1e-10);
+        assert!(blend_sigma(hi - h, lo, hi).abs() < 1e-10);
+    }
+
+    #[test]
+    fn potential_gradient_matches_finite_differences_and_is_monotone() {
+        let shape = PotentialShape::new(1.0, 30.0, 60.0).unwrap();
+        let mut previous = f64::NEG_INFINITY;
+        for k in 1..600 {
+            let r = 1.0 + 59.0 * f64::from(k) / 600.0;
+            let g = potential_gradient(r, &shape).unwrap();
+            let h = 1e-6 * r;
+            let fd = (potential_w(r + h, &shape).unwrap() - potential_w(r - h, &shape).unwrap()) / (2.0 * h);
+            assert!((fd - g).abs() < 1e-5 * g.abs().max(1e-3), "R = {r}: {fd} vs {g}");
+            assert!(g > previous, "∂W/∂R not increasing at R = {r}");
+            previous = g;
+        }
+    }
+
+    #[test]
+    fn bad_avoidance_parameters_are_rejected_by_name() {
+        let s = PotentialShape::new(1.0, 30.0, 60.0).unwrap();
+        assert_eq!(AvoidanceParams::new(5.0, 4.0, s, 1.0, 1.0, 1.0).unwrap_err().field, "blend_outer_m");
+        assert_eq!(AvoidanceParams::new(1.0, 4.0, s, -1.0, 1.0, 1.0).unwrap_err().field, "gain_mu");
+        assert_eq!(AvoidanceParams::new(1.0, 4.0, s, 1.0, 1.0, 0.0).unwrap_err().field, "clip_nu");
+        assert_eq!(PotentialShape::new(-1.0, 30.0, 60.0).unwrap_err().field, "lower_singular_m");
+        let d = AvoidanceParams::defender_default();
+        let rebuilt = AvoidanceParams::new(
+            d.blend_inner_m,
+            d.blend_outer_m,
+            PotentialShape::new(1.0, 30.0, 60.0).unwrap(),
+            d.gain_mu,
+            d.damping_zeta,
+            d.clip_nu,
+        )
+        .unwrap();
+        assert_eq!(rebuilt, d);
+    }
+
+    proptest! {
+        /// Digest §2.2: within the blending range the defender term is purely repulsive, and the
+        /// pair's terms are equal and opposite (Newton's third law for symmetric parameters).
+        #[test]
+        fn pairwise_avoidance_is_repulsive_and_antisymmetric(
+            d in (-14.0..14.0f64, -14.0..14.0f64, -14.0..14.0f64),
+            vi in (-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64),
+            vj in (-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64),
+        ) {
+            let p = AvoidanceParams::defender_default();
+            let (ri, rj) = (Vec3::new(d.0, d.1, d.2), Vec3::ZERO);
+            let (vi, vj) = (Vec3::new(vi.0, vi.1, vi.2), Vec3::new(vj.0, vj.1, vj.2));
+            let u_ij = avoidance_accel(ri, vi, rj, vj, &p);
+            let u_ji = avoidance_accel(rj, vj, ri, vi, &p);
+            prop_assert!(u_ij.dot(ri - rj) >= 0.0);
+            prop_assert!((u_ij + u_ji).length() < 1e-9 * (1.0 + u_ij.length()));
+            prop_assert!(u_ij.is_finite());
+        }
+    }
+}

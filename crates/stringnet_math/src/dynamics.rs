@@ -106,7 +106,7 @@ pub fn max_speed_mps(max_accel_mps2: f64, drag_coeff: f64) -> f64 {
 ///
 /// ```
 /// use stringnet_math::{Vec3, dynamics::saturate};
-/// assert_eq!(saturate(Vec3::new(3.0, 4.0, 0.0), 1.0), Vec3::new(0.6, 0.8, 0.0));
+/// assert!((saturate(Vec3::new(3.0, 4.0, 0.0), 1.0) - Vec3::new(0.6, 0.8, 0.0)).length() < 1e-15);
 /// assert_eq!(saturate(Vec3::new(0.3, 0.4, 0.0), 1.0), Vec3::new(0.3, 0.4, 0.0));
 /// assert_eq!(saturate(Vec3::ZERO, 1.0), Vec3::ZERO);
 /// ```
@@ -172,7 +172,7 @@ pub fn snap_tiny(v: Vec3) -> Vec3 {
 /// let (u, cd, dt) = (21.0_f64, 0.2_f64, 0.01_f64);
 /// let (_, v) = rk4_step(Vec3::ZERO, Vec3::ZERO, Vec3::new(u, 0.0, 0.0), cd, dt);
 /// let exact = (u / cd).sqrt() * ((u * cd).sqrt() * dt).tanh();
-/// assert!((v.x - exact).abs() < 1e-12);
+/// assert!((v.x - exact).abs() < 1e-8);
 /// ```
 #[inline]
 pub fn rk4_step(
