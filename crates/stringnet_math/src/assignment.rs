@@ -63,7 +63,8 @@ pub enum AssignmentError {
 }
 
 /// A dense row-major cost matrix with `rows ≤ cols`; entries are finite or `+∞` (forbidden).
-#[derive(Debug, Clone, PartialEq)]
+/// `Default` is the empty 0 × 0 matrix.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct CostMatrix {
     rows: usize,
     cols: usize,
