@@ -154,14 +154,14 @@ pub fn solve(n: usize, seed: u64, method: &ThomsonMethod) -> Result<ThomsonSolut
         }
         ThomsonMethod::LocalLbfgs => {
             let mut x = random_start(n, &mut rng);
-            let energy = lbfgs(&mut x, &mut ws, LBFGS_MAX_ITERS);
+            let energy = lbfgs(&mut x, &mut ws, LBFGS_MAX_ITERS, gradient_tolerance(n));
             Ok(solution_from_flat(&x, energy, 1))
         }
         ThomsonMethod::BasinHopping { hops } => {
             let mut best = spiral_start(n);
-            let mut best_e = lbfgs(&mut best, &mut ws, LBFGS_MAX_ITERS);
+            let mut best_e = lbfgs(&mut best, &mut ws, LBFGS_MAX_ITERS, gradient_tolerance(n));
             let mut x = random_start(n, &mut rng);
-            let e = lbfgs(&mut x, &mut ws, LBFGS_MAX_ITERS);
+            let e = lbfgs(&mut x, &mut ws, LBFGS_MAX_ITERS, gradient_tolerance(n));
             if e < best_e {
                 best_e = e;
                 best = x;
@@ -186,13 +186,14 @@ pub fn best_known(n: usize) -> Option<ThomsonSolution> {
     let mut x = flat_from_points(&points);
     normalise_all(&mut x);
     let mut ws = Workspace::new(n);
-    let energy = lbfgs(&mut x, &mut ws, LBFGS_MAX_ITERS);
+    let energy = lbfgs(&mut x, &mut ws, LBFGS_MAX_ITERS, gradient_tolerance(n));
     Some(solution_from_flat(&x, energy, 1))
 }
 
 /// The configuration formations use: [`best_known`] when stored (`n ≤ 200`), else a deterministic
-/// search: L-BFGS from the generalized spiral and from one random start (seed 0), keeping the
-/// lower minimum.
+/// search: one L-BFGS minimisation from the generalized spiral (deterministic, no seed), stopped
+/// at a tangent gradient of `1e-7 N` (~0.3 s at `N = 500`; random restarts would multiply that
+/// and the spiral's minimum is already within ~1e-5 relative of the best known).
 ///
 /// # Errors
 /// `n < 2` (error naming `n`).
@@ -209,7 +210,7 @@ pub fn configuration(n: usize) -> Result<ThomsonSolution, ParamError> {
     }
     let mut ws = Workspace::new(n);
     let mut best = spiral_start(n);
-    let best_e = lbfgs(&mut best, &mut ws, LBFGS_MAX_ITERS);
+    let best_e = lbfgs(&mut best, &mut ws, LBFGS_MAX_ITERS, FALLBACK_GRADIENT_TOLERANCE * n as f64);
     Ok(solution_from_flat(&best, best_e, 1))
 }
 
@@ -233,7 +234,7 @@ pub fn basin_hop_points(
     let mut ws = Workspace::new(n);
     let mut x = flat_from_points(start);
     normalise_all(&mut x);
-    let e = lbfgs(&mut x, &mut ws, LBFGS_MAX_ITERS);
+    let e = lbfgs(&mut x, &mut ws, LBFGS_MAX_ITERS, gradient_tolerance(n));
     let (best, best_e, used) = basin_hop(x, e, hops, stop_at, &mut rng, &mut ws);
     Ok(solution_from_flat(&best, best_e, used + 1))
 }
@@ -304,6 +305,10 @@ impl Workspace {
     }
 }
 
+/// Lanes of the pair kernels: independent accumulators so the compiler can vectorise the
+/// reductions (floating-point sums are not reassociated otherwise).
+const LANES: usize = 4;
+
 /// Energy and Euclidean gradient of the flat SoA configuration `x`; returns the energy.
 fn energy_grad_flat(x: &[f64], grad: &mut [f64], n: usize) -> f64 {
     let (px, rest) = x.split_at(n);
@@ -316,29 +321,47 @@ fn energy_grad_flat(x: &[f64], grad: &mut [f64], n: usize) -> f64 {
     let mut e = 0.0;
     for i in 0..n {
         let (xi, yi, zi) = (px[i], py[i], pz[i]);
-        let (mut ax, mut ay, mut az, mut ei) = (0.0, 0.0, 0.0, 0.0);
-        let jx = &px[i + 1..];
-        let jy = &py[i + 1..];
-        let jz = &pz[i + 1..];
+        let mut acc = [[0.0f64; LANES]; 4]; // energy, gx, gy, gz of point i
+        let (jx, jy, jz) = (&px[i + 1..], &py[i + 1..], &pz[i + 1..]);
         let (gjx, gjy, gjz) = (&mut gx[i + 1..], &mut gy[i + 1..], &mut gz[i + 1..]);
-        for k in 0..jx.len() {
+        let full = jx.len() / LANES * LANES;
+        for c in (0..full).step_by(LANES) {
+            let (cx, cy, cz) = (&jx[c..c + LANES], &jy[c..c + LANES], &jz[c..c + LANES]);
+            let (hx, hy, hz) = (&mut gjx[c..c + LANES], &mut gjy[c..c + LANES], &mut gjz[c..c + LANES]);
+            for l in 0..LANES {
+                let dx = xi - cx[l];
+                let dy = yi - cy[l];
+                let dz = zi - cz[l];
+                let inv = 1.0 / (dx * dx + dy * dy + dz * dz).sqrt();
+                let inv3 = inv * inv * inv;
+                acc[0][l] += inv;
+                acc[1][l] -= dx * inv3;
+                acc[2][l] -= dy * inv3;
+                acc[3][l] -= dz * inv3;
+                hx[l] += dx * inv3;
+                hy[l] += dy * inv3;
+                hz[l] += dz * inv3;
+            }
+        }
+        for k in full..jx.len() {
             let dx = xi - jx[k];
             let dy = yi - jy[k];
             let dz = zi - jz[k];
             let inv = 1.0 / (dx * dx + dy * dy + dz * dz).sqrt();
             let inv3 = inv * inv * inv;
-            ei += inv;
-            ax -= dx * inv3;
-            ay -= dy * inv3;
-            az -= dz * inv3;
+            acc[0][0] += inv;
+            acc[1][0] -= dx * inv3;
+            acc[2][0] -= dy * inv3;
+            acc[3][0] -= dz * inv3;
             gjx[k] += dx * inv3;
             gjy[k] += dy * inv3;
             gjz[k] += dz * inv3;
         }
-        e += ei;
-        gx[i] += ax;
-        gy[i] += ay;
-        gz[i] += az;
+        let sum = |a: &[f64; LANES]| (a[0] + a[1]) + (a[2] + a[3]);
+        e += sum(&acc[0]);
+        gx[i] += sum(&acc[1]);
+        gy[i] += sum(&acc[2]);
+        gz[i] += sum(&acc[3]);
     }
     e
 }
@@ -400,6 +423,11 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(p, q)| p * q).sum()
 }
 
+/// Largest tangent gradient per `N` at which [`configuration`] stops for `n` beyond the table: the
+/// energy has converged to ~1e-14 relative there and the points to ~1e-8; the last digits of
+/// the tight tolerance would cost another third of the time.
+const FALLBACK_GRADIENT_TOLERANCE: f64 = 1e-7;
+
 /// Tolerance on the largest tangent gradient of a point (force scales like `N`).
 fn gradient_tolerance(n: usize) -> f64 {
     1e-11 * n as f64
@@ -411,11 +439,10 @@ fn gradient_tolerance(n: usize) -> f64 {
 /// each point's step capped at a fraction of the mean spacing. Step: backtracking Armijo; near
 /// the minimum, where energy differences drown in rounding, a step is also accepted when the
 /// energy rises by no more than rounding and the tangent gradient shrinks. Stops when the largest
-/// tangent gradient is below [`gradient_tolerance`] or no step is accepted.
-fn lbfgs(x: &mut [f64], ws: &mut Workspace, max_iters: usize) -> f64 {
+/// tangent gradient is below `tol` or no step is accepted.
+fn lbfgs(x: &mut [f64], ws: &mut Workspace, max_iters: usize, tol: f64) -> f64 {
     let n = ws.n;
     let m = LBFGS_MEMORY;
-    let tol = gradient_tolerance(n);
     let max_step = 0.5 * (4.0 * std::f64::consts::PI / n as f64).sqrt();
     let mut f = energy_grad_flat(x, &mut ws.grad, n);
     project_tangent(x, &mut ws.grad, n);
@@ -540,10 +567,10 @@ fn gradient_flow(x: &mut [f64], step: f64, max_iters: usize, ws: &mut Workspace)
 
 /// Basin hopping from the local minimum `best` (energy `best_e`).
 ///
-/// Each hop perturbs the best configuration by one of three moves, chosen at random:
-/// a tangent Gaussian kick of every point (σ = 0.35 × spacing); relocating one to three random
-/// points to random positions; rotating a random spherical cap (angular radius 0.6–1.4 rad) by a
-/// random angle. The perturbed configuration is minimised by L-BFGS and kept when lower.
+/// Each hop perturbs the best configuration by one of three moves, chosen at random: a Gaussian
+/// kick of every point (σ = 0.35 × spacing per coordinate, then normalised); relocating one to
+/// three random points to random positions; rotating a random spherical cap (angular radius
+/// 0.6–1.4 rad) by a random angle. The perturbed configuration is minimised by L-BFGS and kept when lower.
 fn basin_hop(
     mut best: Vec<f64>,
     mut best_e: f64,
@@ -598,7 +625,7 @@ fn basin_hop(
             }
         }
         normalise_all(&mut x);
-        let e = lbfgs(&mut x, ws, LBFGS_MAX_ITERS);
+        let e = lbfgs(&mut x, ws, LBFGS_MAX_ITERS, gradient_tolerance(n));
         if e < best_e {
             best_e = e;
             best.copy_from_slice(&x);
