@@ -703,6 +703,7 @@ fn solution_from_flat(x: &[f64], energy_value: f64, local_minimisations: usize) 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     const PUBLISHED: &str = include_str!("../data/thomson_published.tsv");
 
@@ -868,5 +869,51 @@ mod tests {
         let tangent_max =
             s.points.iter().zip(&g).map(|(p, gi)| (*gi - *p * gi.dot(*p)).length()).fold(0.0, f64::max);
         assert!(tangent_max < 1e-6 * n as f64, "tangent gradient {tangent_max}");
+    }
+
+    /// `n` random points on the unit sphere from a seed.
+    fn points_on_sphere() -> impl Strategy<Value = Vec<Vec3>> {
+        (2usize..40, any::<u64>()).prop_map(|(n, seed)| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            (0..n).map(|_| random_unit(&mut rng)).collect()
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// E depends only on the pair distances: a rotation changes it by rounding only, and
+        /// the pair forces cancel (Σ_i ∂E/∂x_i = 0, Newton's third law).
+        #[test]
+        fn eq2_energy_rotation_invariant_and_forces_cancel(
+            points in points_on_sphere(),
+            axis in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+            angle in -3.0f64..3.0,
+        ) {
+            let axis = Vec3::new(axis.0, axis.1, axis.2).try_normalize().unwrap_or(Vec3::Z);
+            let rot = crate::Quat::from_axis_angle(axis, angle);
+            let rotated: Vec<Vec3> = points.iter().map(|p| rot * *p).collect();
+            let e = energy(&points);
+            prop_assert!((energy(&rotated) - e).abs() <= 1e-12 * e);
+            let mut g = vec![Vec3::ZERO; points.len()];
+            prop_assert!((energy_and_gradient(&points, &mut g) - e).abs() <= 1e-12 * e);
+            let scale: f64 = g.iter().map(|v| v.length()).sum();
+            prop_assert!(g.iter().copied().sum::<Vec3>().length() <= 1e-12 * scale);
+        }
+
+        /// A local minimisation never raises the energy and returns unit points.
+        #[test]
+        fn lbfgs_never_raises_the_energy(points in points_on_sphere()) {
+            let n = points.len();
+            let mut x = flat_from_points(&points);
+            let before = energy_flat(&x, n);
+            let mut ws = Workspace::new(n);
+            let after = lbfgs(&mut x, &mut ws, LBFGS_MAX_ITERS, gradient_tolerance(n));
+            prop_assert!(after <= before * (1.0 + 1e-14));
+            let s = solution_from_flat(&x, after, 1);
+            for p in &s.points {
+                prop_assert!((p.length() - 1.0).abs() < 1e-14);
+            }
+        }
     }
 }
