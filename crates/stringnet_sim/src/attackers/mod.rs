@@ -1,1 +1,165 @@
-//! (module under construction: see ARCHITECTURE.md)
+//! Attacker policies behind one small trait, selected by [`AttackerModel`] in the scenario.
+//!
+//! Every attacker obeys `ṙ = v`, `v̇ = u − C_D |v| v`, `|u| ≤ ū_a` (paper §II, eq. 1); a policy
+//! maps what the attackers can sense ([`AttackerView`]) to the commands `u_i`. The defenders never
+//! read the policy: they only perceive attacker states (`crate::perception`). Adding a behaviour
+//! (e.g. one that aims at the largest gap of the net) is a new type implementing
+//! [`AttackerPolicy`] plus a variant of [`AttackerModel`]; the simulation loop does not change.
+//!
+//! Shipped models:
+//! - [`leader_follower`]: the authors' own leader–follower model (digest §4.2, [CODE]
+//!   `controlAttacker4.m`) ported to 3D; risk-averse (repelled by defenders and the net);
+//! - [`straight_to_goal`]: non-risk-averse, full speed straight at `P`, goal kept during herding,
+//!   stopped only by the physical net (SPEC "Attackers").
+//!
+//! # References
+//! - Zhang, Chipade, Panagou, *Herding an adversarial swarm in three-dimensional spaces*, ACC 2021, §II.
+//! - Chipade, Panagou, IEEE T-RO 37(6), 2021, §II-C; the authors' MATLAB code
+//!   `vishnuchipade/StringNet_Herding` (`controlAttacker4.m`, `AllParameters.m`).
+
+pub mod leader_follower;
+pub mod straight_to_goal;
+
+use serde::{Deserialize, Serialize};
+use stringnet_math::Vec3;
+use stringnet_math::dynamics::AgentLimits;
+use stringnet_math::param::ParamError;
+
+pub use leader_follower::{LeaderFollower, LeaderFollowerChecked, LeaderFollowerParams};
+pub use straight_to_goal::{StraightToGoal, StraightToGoalParams};
+
+/// What the attackers can sense at one step, from the frozen snapshot. A policy must use only
+/// the defenders and faces within its own sensing radius; the view holds everything and the
+/// policy culls (so the sensing radius is the policy's parameter).
+#[derive(Debug, Clone, Copy)]
+pub struct AttackerView<'a> {
+    /// Attacker positions [m; world], index = attacker id; index 0 is the leader.
+    pub positions_m: &'a [Vec3],
+    /// Attacker velocities [m/s; world].
+    pub velocities_mps: &'a [Vec3],
+    /// Defender positions [m; world] (also the net's corners).
+    pub defender_positions_m: &'a [Vec3],
+    /// Defender velocities [m/s; world].
+    pub defender_velocities_mps: &'a [Vec3],
+    /// Attached net faces `[j, k, l]` by defender index (empty while no net is attached).
+    pub net_faces: &'a [[usize; 3]],
+    /// Centre of the protected area `P` [m; world]: the attackers' goal.
+    pub protected_centre_m: Vec3,
+    /// Whether the defenders have started herding (the leader–follower model then drops its goal
+    /// term, as [CODE] does with `flagHerd`).
+    pub herding_started: bool,
+}
+
+/// An attacker behaviour: commands for every attacker from what they sense.
+pub trait AttackerPolicy: std::fmt::Debug + Send {
+    /// Write the command `u_i` [m/s²; world] of every attacker into `out` (same length as
+    /// `view.positions_m`), each with `|u_i| ≤ ū_a`.
+    fn commands(&mut self, view: &AttackerView<'_>, out: &mut [Vec3]);
+}
+
+/// The attacker model of a scenario (`[attackers.model]`, `kind = "leader_follower"` (default)
+/// or `"straight_to_goal"`; every parameter optional, defaults documented per field).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum AttackerModel {
+    /// The authors' leader–follower model, risk-averse (digest §4.2).
+    LeaderFollower(LeaderFollowerParams),
+    /// Non-risk-averse: straight at `P` at full speed, no repulsion.
+    StraightToGoal(StraightToGoalParams),
+}
+
+impl Default for AttackerModel {
+    fn default() -> Self {
+        Self::LeaderFollower(LeaderFollowerParams::default())
+    }
+}
+
+/// An [`AttackerModel`] whose parameters passed [`AttackerModel::check`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckedAttackerModel {
+    model: AttackerModel,
+    prepared: Prepared,
+}
+
+/// The validated parameters, prepared for building a policy.
+#[derive(Debug, Clone, PartialEq)]
+enum Prepared {
+    LeaderFollower(LeaderFollowerChecked),
+    StraightToGoal(StraightToGoalParams),
+}
+
+impl AttackerModel {
+    /// Validate the parameters once; the error names the field (without the section prefix: the
+    /// scenario adds `attackers.model.` with [`ParamError::within`]).
+    pub fn check(&self) -> Result<CheckedAttackerModel, ParamError> {
+        let prepared = match self {
+            Self::LeaderFollower(p) => Prepared::LeaderFollower(p.check()?),
+            Self::StraightToGoal(p) => {
+                p.check()?;
+                Prepared::StraightToGoal(*p)
+            }
+        };
+        Ok(CheckedAttackerModel { model: self.clone(), prepared })
+    }
+}
+
+impl CheckedAttackerModel {
+    /// The validated model.
+    pub fn model(&self) -> &AttackerModel {
+        &self.model
+    }
+
+    /// The policy for a swarm starting at `initial_positions_m` (the leader–follower model keeps
+    /// the followers' initial offsets to the leader) with the attackers' limits `ū_a`, `C_D`.
+    pub fn build(&self, limits: AgentLimits, initial_positions_m: &[Vec3]) -> Box<dyn AttackerPolicy> {
+        match &self.prepared {
+            Prepared::LeaderFollower(p) => Box::new(LeaderFollower::new(p, limits, initial_positions_m)),
+            Prepared::StraightToGoal(p) => Box::new(StraightToGoal::new(p, limits)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn model_kind_is_read_from_toml_and_unknown_fields_are_rejected() {
+        let m: AttackerModel = toml::from_str("kind = \"straight_to_goal\"").unwrap();
+        assert!(matches!(m, AttackerModel::StraightToGoal(_)));
+        let m: AttackerModel =
+            toml::from_str("kind = \"leader_follower\"\nsensing_radius_m = 120.0").unwrap();
+        let AttackerModel::LeaderFollower(p) = m else { panic!("wrong kind") };
+        assert_eq!(p.sensing_radius_m, 120.0);
+        assert_eq!(p.leader_goal_gain, LeaderFollowerParams::default().leader_goal_gain);
+        let e =
+            toml::from_str::<AttackerModel>("kind = \"leader_follower\"\nsensing_radius = 1.0").unwrap_err();
+        assert!(e.to_string().contains("sensing_radius"), "{e}");
+        assert!(toml::from_str::<AttackerModel>("kind = \"greedy\"").is_err());
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected_naming_the_field() {
+        let lf = |f: fn(&mut LeaderFollowerParams)| {
+            let mut p = LeaderFollowerParams::default();
+            f(&mut p);
+            AttackerModel::LeaderFollower(p).check().unwrap_err().field
+        };
+        assert_eq!(lf(|p| p.sensing_radius_m = 0.0), "sensing_radius_m");
+        assert_eq!(lf(|p| p.defender_gain = -0.5), "defender_gain");
+        assert_eq!(lf(|p| p.net_blend_outer_m = -1.0), "net_blend_outer_m");
+        assert_eq!(lf(|p| p.defender_min_distance_m = f64::NAN), "defender_min_distance_m");
+        assert_eq!(lf(|p| p.net_faces_considered = 0), "net_faces_considered");
+        assert_eq!(lf(|p| p.formation_gain = -1.0), "formation_gain");
+        let e = AttackerModel::StraightToGoal(StraightToGoalParams { velocity_gain_per_s: -2.0 }).check();
+        assert_eq!(e.unwrap_err().field, "velocity_gain_per_s");
+        assert!(AttackerModel::default().check().is_ok());
+        assert!(
+            AttackerModel::LeaderFollower(LeaderFollowerParams::default())
+                .check()
+                .unwrap()
+                .model()
+                .eq(&AttackerModel::default())
+        );
+    }
+}

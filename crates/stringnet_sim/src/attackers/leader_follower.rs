@@ -1,0 +1,553 @@
+//! The authors' leader–follower attacker model (digest §4.2, [CODE] `controlAttacker4.m`) in 3D.
+//!
+//! For attacker `i` (the leader is `i = 0`), everything is summed and saturated:
+//!
+//! `u_i = Ω_ū_a( u_goal + u_form + Σ_{j sensed} σ u_p(i, D_j) + Σ_{k nearest faces} σ u_p(i, β_k) + C_D |v_i| v_i )`
+//!
+//! 1. **Goal / leader–follower** (dropped once herding starts, as [CODE]'s `flagHerd`):
+//!    leader `u_goal = −(k_ap (r_0 − r_p) + k_av v_0)`; follower
+//!    `u_goal = −(k_fp (r_i − r_0 − δ_i) + k_fv (v_i − v_0)) + a_0`, with `δ_i` its initial offset
+//!    to the leader and `a_0 = u_0 − C_D|v_0|v_0` the leader's acceleration at the previous step
+//!    (the feedforward; [CODE] feeds the leader's previous input).
+//! 2. **Formation** over a fixed neighbour graph: pairs whose initial distance `d_ij` is at most
+//!    `neighbour_radius_m` attract/repel toward `d_ij` through the potential gradient
+//!    (`stringnet_math::avoidance`, minimum at `d_ij`, singular at `formation_min_distance_m`), plus
+//!    velocity consensus `−k_c (v_i − v_j)`; other pairs only repel (blended
+//!    `separation_blend_*`).
+//! 3. **Defenders** within `sensing_radius_m`: purely repulsive blended potential (desired
+//!    distance beyond the blending range), with damping of the closing speed.
+//! 4. **Net**: only the `net_faces_considered` nearest attached faces within `net_sensing_radius_m`
+//!    act, each through its closest point `β` (the "β-agent", digest §2.3) whose velocity is the
+//!    barycentric interpolation of the corner defenders' velocities. Summing over every face
+//!    swamps the goal term (SPEC "Attackers").
+//! 5. **Drag compensation** `+C_D |v| v`, then saturation at `ū_a`.
+//!
+//! Not ported (decisions): [CODE]'s herding-phase simplification (repulsion of the swarm centre
+//! from the two nearest strings), the leader's extra short-range repulsion from defenders
+//! `2..N_d`, the `0.9 ū_a` cap during enclosing, and the connectivity term it leaves commented out.
+//!
+//! # References
+//! - Chipade, Panagou, IEEE T-RO 37(6), 2021, §II-C, eqs. 5, 7, 8; [CODE] `controlAttacker4.m`,
+//!   `config/AllParameters.m` (gains), digest §§2, 4.2, 11.2.
+
+use serde::{Deserialize, Serialize};
+use stringnet_math::Vec3;
+use stringnet_math::avoidance::{AvoidanceParams, PotentialShape, avoidance_accel};
+use stringnet_math::dynamics::{AgentLimits, drag_accel, saturate};
+use stringnet_math::geometry::closest_point_on_triangle;
+use stringnet_math::param::{ParamError, non_negative, positive};
+
+use super::{AttackerPolicy, AttackerView};
+
+/// Largest allowed `net_faces_considered`.
+pub const MAX_NET_FACES_CONSIDERED: usize = 8;
+
+/// Parameters of the leader–follower model; defaults from [CODE] `AllParameters.m` (digest §4.2
+/// and §11.2) unless a field says otherwise. Gains in m/s² per unit of their argument.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LeaderFollowerParams {
+    /// `k_ap` [1/s²]: leader's attraction to `P`. Default 0.003.
+    pub leader_goal_gain: f64,
+    /// `k_av` [1/s]: leader's velocity damping. Default 0.1.
+    pub leader_damping_gain: f64,
+    /// Followers' gain on the offset error to the leader [1/s²]. Default 0.03 (10× the leader's).
+    pub follower_position_gain: f64,
+    /// Followers' gain on the velocity error to the leader [1/s]. Default 1.0.
+    pub follower_velocity_gain: f64,
+    /// Whether followers feed forward the leader's acceleration. Default true.
+    pub follower_feedforward: bool,
+    /// Neighbour graph: attackers initially at most this far apart are neighbours [m]. Default
+    /// 40 m (decision: [CODE]'s ring graph does not fit the 3D cross formation; 40 m links the
+    /// leader to every follower (25 m) and adjacent followers (35.4 m), not opposite ones (50 m)).
+    pub neighbour_radius_m: f64,
+    /// Formation potential gain μ [m²/s²]. Default 10 (`kAFr`).
+    pub formation_gain: f64,
+    /// Velocity consensus gain between neighbours [1/s]. Default 0.1.
+    pub formation_velocity_gain: f64,
+    /// Singular (minimum) distance of the attacker–attacker potential [m]. Default 6.02 (`R_m_AA`).
+    pub formation_min_distance_m: f64,
+    /// Non-neighbours repel at full strength below this distance [m]. Default 19.05.
+    pub separation_blend_inner_m: f64,
+    /// Non-neighbours do not interact beyond this distance [m]. Default 22.55.
+    pub separation_blend_outer_m: f64,
+    /// Repulsion gain μ from defenders [m²/s²]. Default 0.5.
+    pub defender_gain: f64,
+    /// Damping of the closing speed to a defender [1/s]. Default 0.5 (decision: linear, where
+    /// [CODE] uses `0.5 sig^0.5`; the shared avoidance term is linear in the closing speed).
+    pub defender_damping: f64,
+    /// Singular distance of the attacker–defender potential [m]. Default 8.37 (`R_m_AD`).
+    pub defender_min_distance_m: f64,
+    /// Defenders repel at full strength below this distance [m]. Default 61.2.
+    pub defender_blend_inner_m: f64,
+    /// Defenders are ignored beyond this distance [m]. Default 66.2.
+    pub defender_blend_outer_m: f64,
+    /// Repulsion gain μ from the nearest net faces [m²/s²]. Default 0.5 (as for strings in [CODE]).
+    pub net_gain: f64,
+    /// Damping of the closing speed to a face's closest point [1/s]. Default 0.5.
+    pub net_damping: f64,
+    /// Singular distance of the attacker–face potential [m]. Default 8.37.
+    pub net_min_distance_m: f64,
+    /// Faces repel at full strength below this distance [m]. Default 61.2.
+    pub net_blend_inner_m: f64,
+    /// Faces are ignored beyond this distance [m]. Default 66.2.
+    pub net_blend_outer_m: f64,
+    /// How many of the nearest attached faces act (1..=8). Default 1 (SPEC "Attackers").
+    pub net_faces_considered: usize,
+    /// Attackers' sensing radius ϱ_a for defenders [m]; > 0. Default 150 (`rho_c_A`).
+    pub sensing_radius_m: f64,
+    /// Sensing radius for net faces [m]; > 0. Default 300 (`2 rho_c_A`, as [CODE] for strings).
+    pub net_sensing_radius_m: f64,
+    /// Clip ν of the potential gradient [1/m]; > 0. Default 100 (decision: with μ = 0.5 the clipped
+    /// repulsion 50 m/s² saturates `ū_a`, like [CODE]'s `largeP`).
+    pub potential_clip: f64,
+}
+
+impl Default for LeaderFollowerParams {
+    fn default() -> Self {
+        Self {
+            leader_goal_gain: 0.003,
+            leader_damping_gain: 0.1,
+            follower_position_gain: 0.03,
+            follower_velocity_gain: 1.0,
+            follower_feedforward: true,
+            neighbour_radius_m: 40.0,
+            formation_gain: 10.0,
+            formation_velocity_gain: 0.1,
+            formation_min_distance_m: 6.02,
+            separation_blend_inner_m: 19.05,
+            separation_blend_outer_m: 22.55,
+            defender_gain: 0.5,
+            defender_damping: 0.5,
+            defender_min_distance_m: 8.37,
+            defender_blend_inner_m: 61.2,
+            defender_blend_outer_m: 66.2,
+            net_gain: 0.5,
+            net_damping: 0.5,
+            net_min_distance_m: 8.37,
+            net_blend_inner_m: 61.2,
+            net_blend_outer_m: 66.2,
+            net_faces_considered: 1,
+            sensing_radius_m: 150.0,
+            net_sensing_radius_m: 300.0,
+            potential_clip: 100.0,
+        }
+    }
+}
+
+/// A purely repulsive blended avoidance term: singular at `min_m`, desired distance `2 outer`
+/// (beyond the blending range, so `∂W/∂R < 0` wherever `σ > 0`), upper singularity `4 outer`.
+/// Fields are named `<prefix>_…` in errors.
+#[allow(clippy::too_many_arguments)]
+fn repulsive_term(
+    prefix: &str,
+    min_m: f64,
+    inner_m: f64,
+    outer_m: f64,
+    gain: f64,
+    damping: f64,
+    clip: f64,
+) -> Result<AvoidanceParams, ParamError> {
+    let min_field = if prefix == "separation" {
+        "formation_min_distance_m".to_string()
+    } else {
+        format!("{prefix}_min_distance_m")
+    };
+    let min_m = non_negative(&min_field, min_m)?;
+    let inner_m = non_negative(&format!("{prefix}_blend_inner_m"), inner_m)?;
+    let outer_m = positive(&format!("{prefix}_blend_outer_m"), outer_m)?;
+    if outer_m <= inner_m || outer_m <= min_m {
+        return Err(ParamError::new(
+            format!("{prefix}_blend_outer_m"),
+            outer_m,
+            format!("> {prefix}_blend_inner_m ({inner_m}) and > the minimum distance ({min_m})"),
+        ));
+    }
+    let shape = PotentialShape::new(min_m, 2.0 * outer_m, 4.0 * outer_m).map_err(|e| e.within(prefix))?;
+    AvoidanceParams::new(inner_m, outer_m, shape, gain, damping, clip).map_err(|e| e.within(prefix))
+}
+
+/// Validated, prepared leader–follower parameters (from [`LeaderFollowerParams::check`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeaderFollowerChecked {
+    raw: LeaderFollowerParams,
+    defender: AvoidanceParams,
+    net: AvoidanceParams,
+    separation: AvoidanceParams,
+}
+
+impl LeaderFollowerParams {
+    /// Validate (gains `≥ 0`, radii `> 0`, each blending range ordered, `1 ≤
+    /// net_faces_considered ≤ 8`); the error names the field.
+    pub fn check(&self) -> Result<LeaderFollowerChecked, ParamError> {
+        let p = self;
+        for (name, value) in [
+            ("leader_goal_gain", p.leader_goal_gain),
+            ("leader_damping_gain", p.leader_damping_gain),
+            ("follower_position_gain", p.follower_position_gain),
+            ("follower_velocity_gain", p.follower_velocity_gain),
+            ("formation_gain", p.formation_gain),
+            ("formation_velocity_gain", p.formation_velocity_gain),
+            ("defender_gain", p.defender_gain),
+            ("defender_damping", p.defender_damping),
+            ("net_gain", p.net_gain),
+            ("net_damping", p.net_damping),
+            ("formation_min_distance_m", p.formation_min_distance_m),
+        ] {
+            non_negative(name, value)?;
+        }
+        for (name, value) in [
+            ("neighbour_radius_m", p.neighbour_radius_m),
+            ("sensing_radius_m", p.sensing_radius_m),
+            ("net_sensing_radius_m", p.net_sensing_radius_m),
+            ("potential_clip", p.potential_clip),
+        ] {
+            positive(name, value)?;
+        }
+        if !(1..=MAX_NET_FACES_CONSIDERED).contains(&p.net_faces_considered) {
+            return Err(ParamError::new(
+                "net_faces_considered",
+                p.net_faces_considered,
+                format!("in 1..={MAX_NET_FACES_CONSIDERED}"),
+            ));
+        }
+        let clip = p.potential_clip;
+        Ok(LeaderFollowerChecked {
+            raw: *p,
+            defender: repulsive_term(
+                "defender",
+                p.defender_min_distance_m,
+                p.defender_blend_inner_m,
+                p.defender_blend_outer_m,
+                p.defender_gain,
+                p.defender_damping,
+                clip,
+            )?,
+            net: repulsive_term(
+                "net",
+                p.net_min_distance_m,
+                p.net_blend_inner_m,
+                p.net_blend_outer_m,
+                p.net_gain,
+                p.net_damping,
+                clip,
+            )?,
+            separation: repulsive_term(
+                "separation",
+                p.formation_min_distance_m,
+                p.separation_blend_inner_m,
+                p.separation_blend_outer_m,
+                p.formation_gain,
+                0.0,
+                clip,
+            )?,
+        })
+    }
+}
+
+/// A neighbour link of the formation graph.
+#[derive(Debug, Clone)]
+struct Link {
+    other: usize,
+    term: AvoidanceParams,
+}
+
+/// The leader–follower policy: fixed formation graph and offsets, and the leader's previous
+/// acceleration (the followers' feedforward).
+#[derive(Debug, Clone)]
+pub struct LeaderFollower {
+    params: LeaderFollowerChecked,
+    limits: AgentLimits,
+    offsets_m: Vec<Vec3>,
+    links: Vec<Vec<Link>>,
+    leader_accel_mps2: Vec3,
+    face_spheres: Vec<(Vec3, f64)>,
+}
+
+impl LeaderFollower {
+    /// The policy for a swarm starting at `initial_positions_m` (index 0 is the leader).
+    pub fn new(params: &LeaderFollowerChecked, limits: AgentLimits, initial_positions_m: &[Vec3]) -> Self {
+        let p = &params.raw;
+        let leader = initial_positions_m.first().copied().unwrap_or(Vec3::ZERO);
+        let offsets_m = initial_positions_m.iter().map(|r| *r - leader).collect();
+        let n = initial_positions_m.len();
+        let mut links = vec![Vec::new(); n];
+        for i in 0..n {
+            for j in 0..n {
+                let d = initial_positions_m[i].distance(initial_positions_m[j]);
+                if i == j || d > p.neighbour_radius_m {
+                    continue;
+                }
+                // Minimum at the initial distance (at least 1 m beyond the singularity); σ = 1
+                // wherever the potential is defined (up to 10 d).
+                let desired = d.max(p.formation_min_distance_m + 1.0);
+                let upper = 10.0 * desired;
+                if let Ok(shape) = PotentialShape::new(p.formation_min_distance_m, desired, upper)
+                    && let Ok(term) = AvoidanceParams::new(
+                        upper,
+                        upper + 1.0,
+                        shape,
+                        p.formation_gain,
+                        0.0,
+                        p.potential_clip,
+                    )
+                {
+                    links[i].push(Link { other: j, term });
+                }
+            }
+        }
+        Self {
+            params: params.clone(),
+            limits,
+            offsets_m,
+            links,
+            leader_accel_mps2: Vec3::ZERO,
+            face_spheres: Vec::new(),
+        }
+    }
+
+    /// `u_goal` of attacker `i` (0 during herding).
+    fn goal_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
+        let p = &self.params.raw;
+        if view.herding_started {
+            return Vec3::ZERO;
+        }
+        let (r0, v0) = (view.positions_m[0], view.velocities_mps[0]);
+        if i == 0 {
+            return -(p.leader_goal_gain * (r0 - view.protected_centre_m) + p.leader_damping_gain * v0);
+        }
+        let offset = self.offsets_m.get(i).copied().unwrap_or(Vec3::ZERO);
+        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
+        let ff = if p.follower_feedforward { self.leader_accel_mps2 } else { Vec3::ZERO };
+        -(p.follower_position_gain * (ri - r0 - offset) + p.follower_velocity_gain * (vi - v0)) + ff
+    }
+
+    /// Formation cohesion/separation and velocity consensus of attacker `i`.
+    fn formation_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
+        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
+        let links = self.links.get(i).map_or(&[][..], Vec::as_slice);
+        let mut u = Vec3::ZERO;
+        for (j, (rj, vj)) in view.positions_m.iter().zip(view.velocities_mps).enumerate() {
+            if j == i {
+                continue;
+            }
+            if let Some(link) = links.iter().find(|l| l.other == j) {
+                u += avoidance_accel(ri, vi, *rj, *vj, &link.term);
+                u -= self.params.raw.formation_velocity_gain * (vi - *vj);
+            } else {
+                u += avoidance_accel(ri, vi, *rj, *vj, &self.params.separation);
+            }
+        }
+        u
+    }
+
+    /// Repulsion of attacker `i` from the defenders it senses.
+    fn defender_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
+        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
+        let range = self.params.raw.sensing_radius_m.min(self.params.defender.blend_outer_m);
+        let mut u = Vec3::ZERO;
+        for (rj, vj) in view.defender_positions_m.iter().zip(view.defender_velocities_mps) {
+            if ri.distance_squared(*rj) < range * range {
+                u += avoidance_accel(ri, vi, *rj, *vj, &self.params.defender);
+            }
+        }
+        u
+    }
+
+    /// Bounding spheres (centroid, radius) of the attached faces; radius −1 for invalid faces.
+    fn build_face_spheres(&mut self, view: &AttackerView<'_>) {
+        self.face_spheres.clear();
+        for face in view.net_faces {
+            let sphere = face_corners(view, *face).map_or((Vec3::ZERO, -1.0), |[a, b, c]| {
+                let centre = (a + b + c) / 3.0;
+                (centre, centre.distance(a).max(centre.distance(b)).max(centre.distance(c)))
+            });
+            self.face_spheres.push(sphere);
+        }
+    }
+
+    /// Repulsion of attacker `i` from the nearest attached faces through their closest points.
+    fn net_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
+        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
+        let k = self.params.raw.net_faces_considered;
+        let range = self.params.raw.net_sensing_radius_m.min(self.params.net.blend_outer_m);
+        // The k nearest (distance, β position, β velocity), sorted by distance.
+        let mut best = [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED];
+        let mut count = 0;
+        for (face, (centre, radius)) in view.net_faces.iter().zip(&self.face_spheres) {
+            if *radius < 0.0 || ri.distance(*centre) - radius >= range.min(best[k - 1].0) {
+                continue;
+            }
+            let Some([a, b, c]) = face_corners(view, *face) else { continue };
+            let (x, w) = closest_point_on_triangle(ri, a, b, c);
+            let d = ri.distance(x);
+            if d >= range || d >= best[k - 1].0 {
+                continue;
+            }
+            let v = |m: usize| view.defender_velocities_mps.get(m).copied().unwrap_or(Vec3::ZERO);
+            let vx = w[0] * v(face[0]) + w[1] * v(face[1]) + w[2] * v(face[2]);
+            let mut slot = k - 1;
+            while slot > 0 && best[slot - 1].0 > d {
+                best[slot] = best[slot - 1];
+                slot -= 1;
+            }
+            best[slot] = (d, x, vx);
+            count = (count + 1).min(k);
+        }
+        best[..count]
+            .iter()
+            .fold(Vec3::ZERO, |acc, (_, x, vx)| acc + avoidance_accel(ri, vi, *x, *vx, &self.params.net))
+    }
+}
+
+/// A face's corner positions, `None` if an index is out of range.
+fn face_corners(view: &AttackerView<'_>, [j, k, l]: [usize; 3]) -> Option<[Vec3; 3]> {
+    let d = view.defender_positions_m;
+    Some([*d.get(j)?, *d.get(k)?, *d.get(l)?])
+}
+
+impl AttackerPolicy for LeaderFollower {
+    fn commands(&mut self, view: &AttackerView<'_>, out: &mut [Vec3]) {
+        let n = view.positions_m.len().min(view.velocities_mps.len()).min(out.len());
+        if n == 0 {
+            return;
+        }
+        self.build_face_spheres(view);
+        let (cd, u_max) = (self.limits.drag_coeff(), self.limits.max_accel_mps2());
+        for (i, u_out) in out.iter_mut().enumerate().take(n) {
+            let u = self.goal_term(view, i)
+                + self.formation_term(view, i)
+                + self.defender_term(view, i)
+                + self.net_term(view, i)
+                - drag_accel(view.velocities_mps[i], cd);
+            *u_out = saturate(u, u_max);
+        }
+        // The leader's acceleration, fed forward to the followers at the next step.
+        self.leader_accel_mps2 = out[0] + drag_accel(view.velocities_mps[0], cd);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use stringnet_math::dynamics::rk4_step;
+
+    fn limits() -> AgentLimits {
+        AgentLimits::new(7.2, 0.2).unwrap()
+    }
+
+    /// The default scenario's swarm: leader and five followers at 25 m along ±y, ±z, +x.
+    fn swarm() -> Vec<Vec3> {
+        let l = Vec3::new(-450.0, 100.0, 150.0);
+        [Vec3::ZERO, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z, Vec3::X].iter().map(|d| l + 25.0 * *d).collect()
+    }
+
+    fn view<'a>(
+        r: &'a [Vec3],
+        v: &'a [Vec3],
+        d: &'a [Vec3],
+        dv: &'a [Vec3],
+        faces: &'a [[usize; 3]],
+        herding: bool,
+    ) -> AttackerView<'a> {
+        AttackerView {
+            positions_m: r,
+            velocities_mps: v,
+            defender_positions_m: d,
+            defender_velocities_mps: dv,
+            net_faces: faces,
+            protected_centre_m: Vec3::ZERO,
+            herding_started: herding,
+        }
+    }
+
+    #[test]
+    fn leader_heads_for_p_and_followers_keep_their_offsets_with_bounded_input() {
+        let checked = LeaderFollowerParams::default().check().unwrap();
+        let mut r = swarm();
+        let mut pol = LeaderFollower::new(&checked, limits(), &r);
+        let offsets: Vec<Vec3> = r.iter().map(|x| *x - r[0]).collect();
+        let mut v = vec![Vec3::ZERO; r.len()];
+        let mut u = vec![Vec3::ZERO; r.len()];
+        let d0 = r[0].length();
+        let mut max_offset_err: f64 = 0.0;
+        for _ in 0..6000 {
+            pol.commands(&view(&r, &v, &[], &[], &[], false), &mut u);
+            for k in 0..r.len() {
+                assert!(u[k].length() <= 7.2 + 1e-12);
+                (r[k], v[k]) = rk4_step(r[k], v[k], u[k], 0.2, 0.01);
+            }
+            for k in 1..r.len() {
+                max_offset_err = max_offset_err.max((r[k] - r[0] - offsets[k]).length());
+            }
+        }
+        // 60 s later the leader is much closer to P, heading at it, and the formation held.
+        assert!(r[0].length() < d0 - 150.0, "leader at {}", r[0].length());
+        assert!(v[0].normalize().dot(-r[0].normalize()) > 0.99);
+        assert!(max_offset_err < 5.0, "offset error {max_offset_err}");
+    }
+
+    #[test]
+    fn defenders_and_the_nearest_face_push_away_and_herding_drops_the_goal() {
+        let checked = LeaderFollowerParams::default().check().unwrap();
+        let r = vec![Vec3::new(0.0, 0.0, 300.0)];
+        let v = vec![Vec3::ZERO];
+        let mut pol = LeaderFollower::new(&checked, limits(), &r);
+        let mut u = vec![Vec3::ZERO];
+        // A face 12 m below the attacker, moving up at 1 m/s.
+        let corners =
+            [Vec3::new(-30.0, -30.0, 288.0), Vec3::new(30.0, -30.0, 288.0), Vec3::new(0.0, 40.0, 288.0)];
+        let cv = [Vec3::Z; 3];
+        let faces = [[0, 1, 2]];
+        pol.commands(&view(&r, &v, &corners, &cv, &faces, true), &mut u);
+        let with_net = u[0];
+        assert!(with_net.z > 0.0 && with_net.x.abs() < 1e-9, "{with_net}");
+        // Without the net and with herding started, nothing acts on a lone attacker at rest.
+        pol.commands(&view(&r, &v, &corners, &cv, &[], true), &mut u);
+        assert!(u[0].length() > 0.0, "the corners are defenders 12–50 m away and repel");
+        pol.commands(&view(&r, &v, &[], &[], &[], true), &mut u);
+        assert_eq!(u[0], Vec3::ZERO);
+        // Before herding the goal pulls it toward P (down).
+        pol.commands(&view(&r, &v, &[], &[], &[], false), &mut u);
+        assert!(u[0].z < 0.0);
+        // A defender 20 m away on +x pushes it along −x; one beyond the sensing radius does not.
+        let d = [Vec3::new(20.0, 0.0, 300.0)];
+        pol.commands(&view(&r, &v, &d, &[Vec3::ZERO], &[], true), &mut u);
+        assert!(u[0].x < 0.0);
+        let d = [Vec3::new(200.0, 0.0, 300.0)];
+        pol.commands(&view(&r, &v, &d, &[Vec3::ZERO], &[], true), &mut u);
+        assert_eq!(u[0], Vec3::ZERO);
+    }
+
+    #[test]
+    fn only_the_nearest_face_acts_by_default() {
+        let checked = LeaderFollowerParams::default().check().unwrap();
+        let r = vec![Vec3::ZERO];
+        let v = vec![Vec3::ZERO];
+        let mut pol = LeaderFollower::new(&checked, limits(), &r);
+        let mut u = vec![Vec3::ZERO];
+        // Faces 20 m below and 30 m above: the nearer (below) wins, the push is up.
+        let c = [
+            Vec3::new(-50.0, -50.0, -20.0),
+            Vec3::new(50.0, -50.0, -20.0),
+            Vec3::new(0.0, 50.0, -20.0),
+            Vec3::new(-50.0, -50.0, 30.0),
+            Vec3::new(50.0, -50.0, 30.0),
+            Vec3::new(0.0, 50.0, 30.0),
+        ];
+        let faces = [[3, 4, 5], [0, 1, 2]];
+        // Isolate the net term: place the corners beyond the defender range is impossible here,
+        // so compare against the defender term alone.
+        pol.build_face_spheres(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
+        let net = pol.net_term(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), 0);
+        assert!(net.z > 0.0 && net.x.abs() < 1e-12 && net.y.abs() < 1e-12, "{net}");
+        let mut p2 = LeaderFollowerParams::default();
+        p2.net_faces_considered = 2;
+        let mut pol2 = LeaderFollower::new(&p2.check().unwrap(), limits(), &r);
+        pol2.build_face_spheres(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
+        let both = pol2.net_term(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), 0);
+        assert!(both.z < net.z && both.z > 0.0, "{both} vs {net}");
+        pol.commands(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), &mut u);
+        assert!(u[0].length() <= 7.2 + 1e-12);
+    }
+}
