@@ -94,10 +94,13 @@ pub fn mean_edge_fit(n: usize) -> Result<f64, ParamError> {
     Ok((2.0 * (1.0 - 2.0 * c) / (1.0 - c)).sqrt())
 }
 
+/// The largest `N` [`mean_edge_fit_inverse`] returns (`f_N(N) ≈ 2.7/√N`, so `ratio ≳ 3e-6`).
+const MAX_FIT_N: f64 = 1e12;
+
 /// `⌈f_N⁻¹(ratio)⌉`: the smallest `N ≥ 4` with `f_N(N) ≤ ratio` (Algorithm 1's start `N_d0`).
 ///
 /// # Errors
-/// `ratio` not finite and `> 0`.
+/// `ratio` not finite and `> 0`, or so small that `N` would exceed `1e12`.
 ///
 /// ```
 /// use stringnet_math::min_defenders::mean_edge_fit_inverse;
@@ -114,7 +117,14 @@ pub fn mean_edge_fit_inverse(ratio: f64) -> Result<usize, ParamError> {
     } else {
         let a = ((2.0 - f2) / (4.0 - f2)).clamp(-1.0, 1.0).acos();
         let estimate = 6.0 * a / (3.0 * a - PI);
-        if estimate.is_finite() { (estimate.ceil() as usize).max(4) } else { 4 }
+        if !(estimate.is_finite() && estimate < MAX_FIT_N) {
+            return Err(ParamError::new(
+                "ratio",
+                ratio,
+                format!("large enough that f_N^-1(ratio) < {MAX_FIT_N:e}"),
+            ));
+        }
+        (estimate.ceil() as usize).max(4)
     };
     // Rounding guard: settle on the exact smallest N by evaluating f_N itself.
     while n > 4 && mean_edge_fit(n - 1).is_ok_and(|f| f <= ratio) {
@@ -342,6 +352,8 @@ mod tests {
             assert!(mean_edge_fit(n + 1).unwrap() < mean_edge_fit(n).unwrap());
         }
         assert!(mean_edge_fit_inverse(0.0).is_err());
+        assert!(mean_edge_fit_inverse(1e-300).is_err());
+        assert!(mean_edge_fit_inverse(1e-4).unwrap() > 100_000_000);
         assert!(mean_edge_fit(3).is_err());
     }
 
