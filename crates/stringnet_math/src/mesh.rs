@@ -19,7 +19,7 @@ use crate::Vec3;
 
 /// Edges (`[j, k]` with `j < k`, sorted) and triangular faces (outward-oriented: `(b − a) × (c − a)`
 /// points away from the centroid for a closed net) by defender / slot index.
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct NetTopology {
     /// Undirected edges `[j, k]`, `j < k`, sorted lexicographically, no duplicates.
     pub edges: Vec<[usize; 2]>,

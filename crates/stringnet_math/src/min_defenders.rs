@@ -36,7 +36,8 @@ const TABLE_TSV: &str = include_str!("../data/r_rel_table.tsv");
 
 /// How the sphere's radius `ρ_sn` is chosen from the swarm radius, the tracking error and the
 /// edge limit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum RadiusRule {
     /// `sqrt((ρ_ac + b_d)² + R̄_sb²/3)` (SPEC default; digest §13.8).
     #[default]
@@ -137,7 +138,7 @@ pub fn mean_edge_fit_inverse(ratio: f64) -> Result<usize, ParamError> {
 }
 
 /// Relative edge lengths of the `N`-point formation (edges divided by `ρ_sn`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RRelRow {
     /// Number of defenders `N`.
     pub n: usize,
@@ -210,7 +211,8 @@ pub fn stored_r_rel_table() -> &'static [RRelRow] {
 }
 
 /// Where Algorithm 1 starts, or the table search.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum StartRule {
     /// Algorithm 1 from `N_d0 = 4`.
     Four,
@@ -222,7 +224,7 @@ pub enum StartRule {
 }
 
 /// The result of the minimum-defenders search.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MinDefenders {
     /// The smallest `N` found whose closed net satisfies Condition 1 (first passing `N`).
     pub n_defenders: usize,
