@@ -1,1 +1,541 @@
-//! (module under construction: see ARCHITECTURE.md)
+//! Scenarios: a TOML file (`scenarios/*.toml`) parsed into [`ScenarioConfig`] with unknown fields
+//! denied, then validated once into a [`Scenario`]; only validated scenarios enter the simulation.
+//!
+//! Every field documents its unit and its default. The default scenario (SPEC "Default scenario")
+//! is embedded in the binary; bundled scenarios are selected by name.
+
+use crate::attackers::{AttackerModel, CheckedAttackerModel};
+use crate::perception::MeasurementNoise;
+use serde::{Deserialize, Serialize};
+use stringnet_math::Vec3;
+use stringnet_math::dynamics::AgentLimits;
+use stringnet_math::min_defenders::{RadiusRule, StartRule, TABLE_MAX_N, min_defenders, sphere_radius_m};
+use stringnet_math::param::{ParamError, in_open_interval, non_negative, positive};
+
+/// The bundled scenarios: (name, TOML text). The first is the default.
+pub const BUNDLED: &[(&str, &str)] = &[
+    ("default", include_str!("../../../scenarios/default.toml")),
+    ("straight-to-goal", include_str!("../../../scenarios/straight-to-goal.toml")),
+    ("from-above", include_str!("../../../scenarios/from-above.toml")),
+    ("from-below", include_str!("../../../scenarios/from-below.toml")),
+    ("head-on", include_str!("../../../scenarios/head-on.toml")),
+    ("close-start", include_str!("../../../scenarios/close-start.toml")),
+    ("twelve-vs-four", include_str!("../../../scenarios/twelve-vs-four.toml")),
+];
+
+/// Why a scenario could not be loaded. `Display` is one line naming the file and the field.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{path}: cannot read scenario file: {reason}")]
+    Read {
+        /// The path as given.
+        path: String,
+        /// The operating system's reason.
+        reason: String,
+    },
+    /// The TOML did not parse into the schema (unknown field, wrong type, missing field).
+    #[error("{source_name}: {message}")]
+    Parse {
+        /// File path or bundled name.
+        source_name: String,
+        /// One-line message with the line number and field.
+        message: String,
+    },
+    /// A field is outside its allowed range.
+    #[error("{source_name}: {error}")]
+    Invalid {
+        /// File path or bundled name.
+        source_name: String,
+        /// The offending field.
+        error: ParamError,
+    },
+}
+
+/// A sphere in the world frame: the protected area `P` or the safe area `S`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallConfig {
+    /// Centre [m; world].
+    pub centre_m: [f64; 3],
+    /// Radius [m], > 0.
+    pub radius_m: f64,
+}
+
+/// Simulation clock and recording.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TimeConfig {
+    /// Integration step [s]; default 0.01.
+    pub dt_s: f64,
+    /// Run limit [s]; the run ends `timeout` there; default 600.
+    pub t_max_s: f64,
+    /// Trajectory sampling period [s] of `trajectory.csv`; default 0.1.
+    pub record_every_s: f64,
+}
+
+/// The attacking swarm (unknown to the defenders except through perception).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AttackersConfig {
+    /// Input bound ū_a [m/s²]; must be below the defenders' ū_d. Default 7.2 (v̄_a = 6 m/s).
+    pub max_accel_mps2: f64,
+    /// Body radius ρ_a [m]; default 0.5.
+    pub radius_m: f64,
+    /// Start positions [m; world], at rest; the first is the leader.
+    pub positions_m: Vec<[f64; 3]>,
+    /// The attackers' behaviour; default the leader–follower model.
+    pub model: AttackerModel,
+}
+
+/// The defending team.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DefendersConfig {
+    /// Input bound ū_d [m/s²]; default 21 (v̄_d ≈ 10.25 m/s).
+    pub max_accel_mps2: f64,
+    /// Body radius ρ_d [m]; default 0.5.
+    pub radius_m: f64,
+    /// Start positions [m; world], at rest. Their number is N_d.
+    pub positions_m: Vec<[f64; 3]>,
+    /// Radius ϱ_d [m] of the defenders' sensing zone around `P`; default 1000.
+    pub sensing_radius_m: f64,
+    /// Gaussian measurement noise on the sensed attacker states (`[defenders.noise]`); absent
+    /// means none. When present its fields default to the 2D code's 0.3 m and 0.12 m/s.
+    pub noise: Option<MeasurementNoise>,
+}
+
+/// The StringNet design (paper §III).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StringNetConfig {
+    /// R̄_sb [m]: the longest an attached edge may be (Condition 1). Default 84.6.
+    pub max_edge_m: f64,
+    /// ρ_ac [m]: the radius the defenders assume the swarm stays within. Default 45.
+    pub swarm_radius_m: f64,
+    /// b_d [m]: the defenders' tracking-error bound. Default 10.
+    pub tracking_error_m: f64,
+    /// The radius rule: `conservative` (default, SPEC) or `paper`.
+    pub radius_rule: RadiusRule,
+    /// Margin [m] taken off R̄_sb for the plane's scale in simulation, `k_pl = (R̄_sb − margin)/R_hs^max`
+    /// (room for the arrival tolerance at both ends of an edge). Default 4.
+    pub plane_edge_margin_m: f64,
+}
+
+/// Gathering (phase 1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GatheringConfig {
+    /// ΔT_g [s]: the lead the defenders want over the attackers at the gathering centre. Default 16.
+    pub lead_s: f64,
+    /// Fraction of ū_d the references are planned with, in (0, 1). Default 0.8.
+    pub planning_margin: f64,
+    /// The open net attaches when every defender is within this distance [m] of its goal. Default 2.
+    pub arrival_tolerance_m: f64,
+    /// … and slower than this [m/s] relative to it. Default 1.
+    pub arrival_speed_mps: f64,
+    /// Extra keep-out [m] of the gathering centre beyond ρ_p + k_pl ρ_sn. Default 10.
+    pub keep_out_extra_m: f64,
+}
+
+/// The finite-time tracking controller of the defenders (digest §3.1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrackerConfig {
+    /// α2 in (0, 1); α1 = α2/(2 − α2). Default 0.9.
+    pub alpha2: f64,
+    /// ū1 [m/s²]: saturation of the position term. Default 2.5.
+    pub position_saturation_mps2: f64,
+    /// ū2 [m/s²]: saturation of the velocity term. Default 1.7.
+    pub velocity_saturation_mps2: f64,
+}
+
+/// Seeking (phase 2): the virtual rigid body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SeekingConfig {
+    /// k1 [1/s²]: position gain toward the seek target. Default 0.02.
+    pub position_gain: f64,
+    /// k2 [1/s]: velocity-matching gain. Default 0.1.
+    pub velocity_gain: f64,
+    /// Each translational term is capped at this fraction of ū_a. Default 0.6.
+    pub cap_fraction_of_attacker_accel: f64,
+    /// K [1/s²]: attitude regulator stiffness. Default 0.05.
+    pub attitude_gain: f64,
+    /// D [1/s]: attitude regulator damping. Default 0.35.
+    pub attitude_damping: f64,
+    /// |ω̇| bound [rad/s²]. Default 0.03.
+    pub max_angular_accel_radps2: f64,
+    /// ε1 [m]: one-sided axial and lateral end test. Default 5.
+    pub end_distance_m: f64,
+    /// ε2 [deg]: attitude end test. Default 3.
+    pub end_angle_deg: f64,
+}
+
+/// Enclosing (phase 3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnclosingConfig {
+    /// Duration [s] of the smoothstep morph hemisphere → sphere. Default 15.
+    pub morph_s: f64,
+}
+
+/// Herding (phase 4): the virtual agent toward `S`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HerdingConfig {
+    /// Position gain [1/s²] toward the centre of `S`. Default 0.02.
+    pub position_gain: f64,
+    /// Velocity damping [1/s] within `3 ρ_sn` of the centre of `S`. Default 0.1.
+    pub velocity_gain: f64,
+    /// Input cap as a fraction of ū_a (below 1, so the swarm can keep up). Default 0.7.
+    pub cap_fraction_of_attacker_accel: f64,
+    /// The cap ramps up from 0 over this time [s]. Default 20.
+    pub ramp_s: f64,
+}
+
+/// A scenario as written in TOML. See `scenarios/default.toml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioConfig {
+    /// Name used for the default output directory `runs/<name>/`.
+    pub name: String,
+    /// Seed of every random choice (measurement noise, seeded searches). Default 1.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// Drag coefficient C_D [1/m] of every agent and virtual body. Default 0.2.
+    #[serde(default = "default_drag_coeff")]
+    pub drag_coeff: f64,
+    /// Clock and recording.
+    #[serde(default)]
+    pub time: TimeConfig,
+    /// The protected area `P`.
+    pub protected_area: BallConfig,
+    /// The safe area `S`.
+    pub safe_area: BallConfig,
+    /// The attackers.
+    pub attackers: AttackersConfig,
+    /// The defenders.
+    pub defenders: DefendersConfig,
+    /// The StringNet design.
+    #[serde(default)]
+    pub stringnet: StringNetConfig,
+    /// Gathering.
+    #[serde(default)]
+    pub gathering: GatheringConfig,
+    /// The defenders' tracking controller.
+    #[serde(default)]
+    pub tracker: TrackerConfig,
+    /// Seeking.
+    #[serde(default)]
+    pub seeking: SeekingConfig,
+    /// Enclosing.
+    #[serde(default)]
+    pub enclosing: EnclosingConfig,
+    /// Herding.
+    #[serde(default)]
+    pub herding: HerdingConfig,
+}
+
+/// A validated scenario: every value finite and in range, physics consistent. Only this type
+/// enters the simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The configuration as resolved (defaults filled in); serialised into `summary.json`.
+    pub config: ScenarioConfig,
+    /// Defenders' input bound and drag.
+    pub defender_limits: AgentLimits,
+    /// Attackers' input bound and drag.
+    pub attacker_limits: AgentLimits,
+    /// The attackers' validated behaviour.
+    pub attacker_model: CheckedAttackerModel,
+    /// ρ_sn [m] from the radius rule.
+    pub rho_sn_m: f64,
+    /// The smallest N_d the formation needs (Algorithm 1 over the stored table).
+    pub min_defenders: usize,
+}
+
+impl Scenario {
+    /// Number of defenders N_d.
+    pub fn n_defenders(&self) -> usize {
+        self.config.defenders.positions_m.len()
+    }
+
+    /// Number of attackers N_a.
+    pub fn n_attackers(&self) -> usize {
+        self.config.attackers.positions_m.len()
+    }
+
+    /// The embedded default scenario.
+    pub fn default_embedded() -> Result<Scenario, ScenarioError> {
+        let (name, text) = BUNDLED[0];
+        Scenario::from_toml(name, text)
+    }
+
+    /// Parses and validates TOML text; `source_name` names it in errors.
+    pub fn from_toml(source_name: &str, text: &str) -> Result<Scenario, ScenarioError> {
+        let config: ScenarioConfig = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            source_name: source_name.to_owned(),
+            message: one_line_toml_error(text, &e),
+        })?;
+        config
+            .validate()
+            .map_err(|error| ScenarioError::Invalid { source_name: source_name.to_owned(), error })
+    }
+}
+
+/// Loads a scenario by bundled name (`default`, `straight-to-goal`, …) or by TOML file path.
+pub fn load_scenario(name_or_path: &str) -> Result<Scenario, ScenarioError> {
+    if let Some((name, text)) = BUNDLED.iter().find(|(n, _)| *n == name_or_path) {
+        return Scenario::from_toml(name, text);
+    }
+    let text = std::fs::read_to_string(name_or_path)
+        .map_err(|e| ScenarioError::Read { path: name_or_path.to_owned(), reason: e.to_string() })?;
+    Scenario::from_toml(name_or_path, &text)
+}
+
+fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            format!("line {line}: {msg}")
+        }
+        None => msg,
+    }
+}
+
+fn finite_vec(field: &str, v: [f64; 3]) -> Result<Vec3, ParamError> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(Vec3::from_array(v))
+    } else {
+        Err(ParamError::new(field, format!("{v:?}"), "three finite numbers"))
+    }
+}
+
+impl ScenarioConfig {
+    /// Checks every field once and resolves the derived quantities.
+    pub fn validate(&self) -> Result<Scenario, ParamError> {
+        positive("drag_coeff", self.drag_coeff)?;
+        let t = &self.time;
+        positive("time.dt_s", t.dt_s)?;
+        positive("time.t_max_s", t.t_max_s)?;
+        positive("time.record_every_s", t.record_every_s)?;
+        for (section, ball) in [("protected_area", &self.protected_area), ("safe_area", &self.safe_area)] {
+            finite_vec(&format!("{section}.centre_m"), ball.centre_m)?;
+            positive(&format!("{section}.radius_m"), ball.radius_m)?;
+        }
+        let attacker_limits = AgentLimits::new(self.attackers.max_accel_mps2, self.drag_coeff)
+            .map_err(|e| e.within("attackers"))?;
+        let defender_limits = AgentLimits::new(self.defenders.max_accel_mps2, self.drag_coeff)
+            .map_err(|e| e.within("defenders"))?;
+        if self.attackers.max_accel_mps2 >= self.defenders.max_accel_mps2 {
+            return Err(ParamError::new(
+                "attackers.max_accel_mps2",
+                self.attackers.max_accel_mps2,
+                format!(
+                    "< defenders.max_accel_mps2 = {} (defenders must be faster)",
+                    self.defenders.max_accel_mps2
+                ),
+            ));
+        }
+        positive("attackers.radius_m", self.attackers.radius_m)?;
+        positive("defenders.radius_m", self.defenders.radius_m)?;
+        positive("defenders.sensing_radius_m", self.defenders.sensing_radius_m)?;
+        if let Some(noise) = &self.defenders.noise {
+            noise.check().map_err(|e| e.within("defenders.noise"))?;
+        }
+        if self.attackers.positions_m.is_empty() {
+            return Err(ParamError::new("attackers.positions_m", "[]", "at least one attacker"));
+        }
+        for (i, p) in self.attackers.positions_m.iter().enumerate() {
+            finite_vec(&format!("attackers.positions_m[{i}]"), *p)?;
+        }
+        for (j, p) in self.defenders.positions_m.iter().enumerate() {
+            finite_vec(&format!("defenders.positions_m[{j}]"), *p)?;
+        }
+        let attacker_model = self.attackers.model.check().map_err(|e| e.within("attackers.model"))?;
+
+        let s = &self.stringnet;
+        positive("stringnet.max_edge_m", s.max_edge_m)?;
+        positive("stringnet.swarm_radius_m", s.swarm_radius_m)?;
+        non_negative("stringnet.tracking_error_m", s.tracking_error_m)?;
+        non_negative("stringnet.plane_edge_margin_m", s.plane_edge_margin_m)?;
+        if s.plane_edge_margin_m >= s.max_edge_m {
+            return Err(ParamError::new(
+                "stringnet.plane_edge_margin_m",
+                s.plane_edge_margin_m,
+                format!("< stringnet.max_edge_m = {}", s.max_edge_m),
+            ));
+        }
+        let rho_sn_m = sphere_radius_m(s.radius_rule, s.swarm_radius_m, s.tracking_error_m, s.max_edge_m)
+            .map_err(|e| e.within("stringnet"))?;
+        let min_defenders = min_defenders(s.max_edge_m, rho_sn_m, StartRule::Table, TABLE_MAX_N)
+            .map_err(|_| {
+                ParamError::new(
+                    "stringnet.max_edge_m",
+                    s.max_edge_m,
+                    format!("large enough that some N <= {TABLE_MAX_N} meets Condition 1 at rho_sn = {rho_sn_m:.2} m"),
+                )
+            })?
+            .n_defenders;
+        let n_d = self.defenders.positions_m.len();
+        if n_d < min_defenders {
+            return Err(ParamError::new(
+                "defenders.positions_m",
+                format!("{n_d} defenders"),
+                format!(
+                    "at least {min_defenders} defenders (Algorithm 1 for R̄_sb/ρ_sn = {:.3})",
+                    s.max_edge_m / rho_sn_m
+                ),
+            ));
+        }
+
+        let g = &self.gathering;
+        non_negative("gathering.lead_s", g.lead_s)?;
+        in_open_interval("gathering.planning_margin", g.planning_margin, 0.0, 1.0)?;
+        positive("gathering.arrival_tolerance_m", g.arrival_tolerance_m)?;
+        positive("gathering.arrival_speed_mps", g.arrival_speed_mps)?;
+        non_negative("gathering.keep_out_extra_m", g.keep_out_extra_m)?;
+
+        let tr = &self.tracker;
+        in_open_interval("tracker.alpha2", tr.alpha2, 0.0, 1.0)?;
+        positive("tracker.position_saturation_mps2", tr.position_saturation_mps2)?;
+        positive("tracker.velocity_saturation_mps2", tr.velocity_saturation_mps2)?;
+        let feedback = tr.position_saturation_mps2 + tr.velocity_saturation_mps2;
+        let budget = (1.0 - g.planning_margin) * self.defenders.max_accel_mps2;
+        if feedback > budget + 1e-9 {
+            return Err(ParamError::new(
+                "tracker.position_saturation_mps2",
+                tr.position_saturation_mps2,
+                format!(
+                    "such that position + velocity saturations ≤ (1 − planning_margin)·ū_d = {budget:.3} m/s² (now {feedback:.3})"
+                ),
+            ));
+        }
+
+        let sk = &self.seeking;
+        positive("seeking.position_gain", sk.position_gain)?;
+        non_negative("seeking.velocity_gain", sk.velocity_gain)?;
+        positive("seeking.cap_fraction_of_attacker_accel", sk.cap_fraction_of_attacker_accel)?;
+        positive("seeking.attitude_gain", sk.attitude_gain)?;
+        positive("seeking.attitude_damping", sk.attitude_damping)?;
+        positive("seeking.max_angular_accel_radps2", sk.max_angular_accel_radps2)?;
+        positive("seeking.end_distance_m", sk.end_distance_m)?;
+        positive("seeking.end_angle_deg", sk.end_angle_deg)?;
+        positive("enclosing.morph_s", self.enclosing.morph_s)?;
+        let h = &self.herding;
+        positive("herding.position_gain", h.position_gain)?;
+        non_negative("herding.velocity_gain", h.velocity_gain)?;
+        in_open_interval(
+            "herding.cap_fraction_of_attacker_accel",
+            h.cap_fraction_of_attacker_accel,
+            0.0,
+            1.0,
+        )?;
+        non_negative("herding.ramp_s", h.ramp_s)?;
+
+        Ok(Scenario {
+            config: self.clone(),
+            defender_limits,
+            attacker_limits,
+            attacker_model,
+            rho_sn_m,
+            min_defenders,
+        })
+    }
+}
+
+impl Default for TimeConfig {
+    fn default() -> Self {
+        Self { dt_s: 0.01, t_max_s: 600.0, record_every_s: 0.1 }
+    }
+}
+
+impl Default for AttackersConfig {
+    fn default() -> Self {
+        Self {
+            max_accel_mps2: 7.2,
+            radius_m: 0.5,
+            positions_m: Default::default(),
+            model: Default::default(),
+        }
+    }
+}
+
+impl Default for DefendersConfig {
+    fn default() -> Self {
+        Self {
+            max_accel_mps2: 21.0,
+            radius_m: 0.5,
+            positions_m: Default::default(),
+            sensing_radius_m: 1000.0,
+            noise: None,
+        }
+    }
+}
+
+impl Default for StringNetConfig {
+    fn default() -> Self {
+        Self {
+            max_edge_m: 84.6,
+            swarm_radius_m: 45.0,
+            tracking_error_m: 10.0,
+            radius_rule: Default::default(),
+            plane_edge_margin_m: 4.0,
+        }
+    }
+}
+
+impl Default for GatheringConfig {
+    fn default() -> Self {
+        Self {
+            lead_s: 16.0,
+            planning_margin: 0.8,
+            arrival_tolerance_m: 2.0,
+            arrival_speed_mps: 1.0,
+            keep_out_extra_m: 10.0,
+        }
+    }
+}
+
+impl Default for TrackerConfig {
+    fn default() -> Self {
+        Self { alpha2: 0.9, position_saturation_mps2: 2.5, velocity_saturation_mps2: 1.7 }
+    }
+}
+
+impl Default for SeekingConfig {
+    fn default() -> Self {
+        Self {
+            position_gain: 0.02,
+            velocity_gain: 0.1,
+            cap_fraction_of_attacker_accel: 0.6,
+            attitude_gain: 0.05,
+            attitude_damping: 0.35,
+            max_angular_accel_radps2: 0.03,
+            end_distance_m: 5.0,
+            end_angle_deg: 3.0,
+        }
+    }
+}
+
+impl Default for EnclosingConfig {
+    fn default() -> Self {
+        Self { morph_s: 15.0 }
+    }
+}
+
+impl Default for HerdingConfig {
+    fn default() -> Self {
+        Self { position_gain: 0.02, velocity_gain: 0.1, cap_fraction_of_attacker_accel: 0.7, ramp_s: 20.0 }
+    }
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+fn default_drag_coeff() -> f64 {
+    0.2
+}
