@@ -631,6 +631,19 @@ mod tests {
     }
 
     #[test]
+    fn points_the_hull_library_drops_are_reinserted() {
+        // parry3d returns only the 8 corners for a cube with its 6 face centres (coplanar with the
+        // faces); every input point must still be a net vertex.
+        let mut points = cube();
+        points.extend([Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z]);
+        let (hull_points, _) = parry3d_f64::transformation::try_convex_hull(&points).unwrap();
+        assert!(hull_points.len() < points.len(), "parry no longer drops coplanar points");
+        let net = closed_net_from_hull(&points).unwrap();
+        assert_eq!((net.edges.len(), net.faces.len()), (3 * 14 - 6, 2 * 14 - 4));
+        assert_outward(&points, &net);
+    }
+
+    #[test]
     fn coplanar_quads_take_the_shorter_diagonal() {
         let points = square_antiprism();
         let net = closed_net_from_hull(&points).unwrap();
