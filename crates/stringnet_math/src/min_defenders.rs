@@ -402,6 +402,18 @@ mod tests {
     }
 
     #[test]
+    fn table_does_not_depend_on_the_thread_count() {
+        let run = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| r_rel_table(40).unwrap())
+        };
+        assert_eq!(run(1), run(3));
+    }
+
+    #[test]
     fn table_text_round_trips() {
         let rows = vec![RRelRow { n: 4, r_max_rel: 1.5, r_mean_rel: 1.25, r_hs_max_rel: 1.125 }];
         assert_eq!(parse_r_rel_table(&r_rel_table_tsv(&rows)), Some(rows));
