@@ -14,6 +14,8 @@ pub mod geometry;
 pub mod math;
 pub mod mesh;
 pub mod min_defenders;
+#[cfg(feature = "miqp")]
+pub mod miqp;
 pub mod param;
 pub mod thomson;
 pub mod time_optimal;
