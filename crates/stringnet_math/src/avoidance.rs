@@ -19,6 +19,11 @@
 //! Decision: the damping acts only on the radial closing component of the relative velocity
 //! (continuous, and it never resists the sideways motion that resolves a crossing); [CODE]
 //! likewise damps only closing pairs.
+//! Decision ("keep right"): while the radial term `a_rad = −ζ (v_rel·n̂)_closing − μ clip(∂W/∂R)`
+//! is repulsive it gets a sideways companion `s · a_rad · (n̂ × ẑ)` (swirl ratio `s`). It is
+//! antisymmetric in the pair, so two agents in an exactly symmetric encounter (head-on, or
+//! perpendicular legs reaching the crossing together) circle past each other instead of stalling
+//! in the symmetric equilibrium; it vanishes for vertically stacked pairs.
 //!
 //! # References
 //! - Chipade, Panagou, *Multi-agent planning and control for swarm herding in 2D obstacle
@@ -195,11 +200,13 @@ pub struct AvoidanceParams {
     pub damping_zeta: f64,
     /// Clip ν of `∂W/∂R`, 1/m.
     pub clip_nu: f64,
+    /// "Keep right" ratio `s ≥ 0` of the sideways term to the radial repulsion (0 disables it).
+    pub swirl_ratio: f64,
 }
 
 impl AvoidanceParams {
     /// Checked parameters: `0 ≤ blend_inner_m < blend_outer_m`, `gain_mu ≥ 0`, `damping_zeta ≥ 0`,
-    /// `clip_nu > 0`.
+    /// `clip_nu > 0`; no "keep right" term (see [`Self::with_swirl_ratio`]).
     pub fn new(
         blend_inner_m: f64,
         blend_outer_m: f64,
@@ -220,13 +227,20 @@ impl AvoidanceParams {
             gain_mu: non_negative("gain_mu", gain_mu)?,
             damping_zeta: non_negative("damping_zeta", damping_zeta)?,
             clip_nu: positive("clip_nu", clip_nu)?,
+            swirl_ratio: 0.0,
         })
+    }
+
+    /// The same parameters with the "keep right" ratio `swirl_ratio ≥ 0` (module docs).
+    pub fn with_swirl_ratio(self, swirl_ratio: f64) -> Result<Self, ParamError> {
+        Ok(Self { swirl_ratio: non_negative("swirl_ratio", swirl_ratio)?, ..self })
     }
 
     /// Defender–defender defaults (decision, no source gives them): blending 6 → 15 m, potential
     /// singular at 1 m (two 0.5 m bodies touching) and 60 m, desired 30 m (beyond the blending
     /// range, so the term is purely repulsive wherever it acts), μ = 20 m²/s², ζ = 1 1/s,
-    /// ν = 10 1/m. Formation neighbours sit well beyond 15 m, so it is silent in formation.
+    /// ν = 10 1/m, swirl ratio 0.5. Formation neighbours sit well beyond 15 m, so it is silent in
+    /// formation.
     pub fn defender_default() -> Self {
         Self {
             blend_inner_m: 6.0,
@@ -235,18 +249,21 @@ impl AvoidanceParams {
             gain_mu: 20.0,
             damping_zeta: 1.0,
             clip_nu: 10.0,
+            swirl_ratio: 0.5,
         }
     }
 }
 
 /// Unblended avoidance acceleration `u_p` of agent `i` (at `r_i`, `v_i`) with respect to object
-/// `j` (digest §2.2, eq. 8), radial closing damping only. Zero when the two coincide.
+/// `j` (digest §2.2, eq. 8), radial closing damping only, plus the "keep right" term (module
+/// docs). Zero when the two coincide.
 ///
 /// ```
 /// use stringnet_math::{Vec3, avoidance::{AvoidanceParams, avoidance_accel_unblended}};
 /// let p = AvoidanceParams::defender_default();
 /// let u = avoidance_accel_unblended(Vec3::ZERO, Vec3::ZERO, Vec3::new(5.0, 0.0, 0.0), Vec3::ZERO, &p);
-/// assert!(u.x < 0.0 && u.y == 0.0 && u.z == 0.0); // pushed away from j
+/// assert!(u.x < 0.0 && u.z == 0.0); // pushed away from j (and a little to its right: +y)
+/// assert!(u.y > 0.0);
 /// ```
 #[inline]
 pub fn avoidance_accel_unblended(
@@ -268,7 +285,9 @@ pub fn avoidance_accel_unblended(
 fn unblended_at(n: Vec3, distance_m: f64, v_rel: Vec3, params: &AvoidanceParams) -> Vec3 {
     let closing = v_rel.dot(n).min(0.0);
     let g = potential_gradient_clipped(distance_m, &params.shape, params.clip_nu);
-    -params.damping_zeta * closing * n - params.gain_mu * g * n
+    let radial = -params.damping_zeta * closing - params.gain_mu * g;
+    let sideways = params.swirl_ratio * radial.max(0.0) * Vec3::new(n.y, -n.x, 0.0);
+    radial * n + sideways
 }
 
 /// Blended avoidance acceleration `σ(R) u_p` of agent `i` with respect to object `j`.
@@ -367,6 +386,8 @@ mod tests {
         assert_eq!(AvoidanceParams::new(5.0, 4.0, s, 1.0, 1.0, 1.0).unwrap_err().field, "blend_outer_m");
         assert_eq!(AvoidanceParams::new(1.0, 4.0, s, -1.0, 1.0, 1.0).unwrap_err().field, "gain_mu");
         assert_eq!(AvoidanceParams::new(1.0, 4.0, s, 1.0, 1.0, 0.0).unwrap_err().field, "clip_nu");
+        let ok = AvoidanceParams::new(1.0, 4.0, s, 1.0, 1.0, 1.0).unwrap();
+        assert_eq!(ok.with_swirl_ratio(-0.5).unwrap_err().field, "swirl_ratio");
         assert_eq!(PotentialShape::new(-1.0, 30.0, 60.0).unwrap_err().field, "lower_singular_m");
         let d = AvoidanceParams::defender_default();
         let rebuilt = AvoidanceParams::new(
@@ -377,6 +398,8 @@ mod tests {
             d.damping_zeta,
             d.clip_nu,
         )
+        .unwrap()
+        .with_swirl_ratio(d.swirl_ratio)
         .unwrap();
         assert_eq!(rebuilt, d);
     }
