@@ -136,18 +136,9 @@ impl NetContactResolver {
         }
         let mut summary = ContactSummary::default();
         let net_sphere = self.build_face_spheres(net);
-        for i in 0..n_att {
+        for (i, p0) in attackers_before_m.iter().enumerate().take(n_att) {
             let hits_before = summary.contacts;
-            self.resolve_one(
-                net,
-                net_sphere,
-                i,
-                attackers_before_m[i],
-                positions_m,
-                velocities_mps,
-                events,
-                &mut summary,
-            );
+            self.resolve_one(net, net_sphere, i, *p0, positions_m, velocities_mps, events, &mut summary);
             let s = &mut self.steps_since_contact[i];
             *s = if summary.contacts > hits_before { 0 } else { s.saturating_add(1) };
         }

@@ -52,9 +52,9 @@ impl NetMotion {
 /// Runs one attacker for `steps` steps; returns the number of contacts.
 fn run_one(goal_dir: Vec3, motion: NetMotion, start_offset: Vec3, steps: usize) -> usize {
     let dt = 0.01;
-    let limits = AgentLimits::new(7.2, 0.2).unwrap();
+    let limits = AgentLimits::new(7.2, 0.2).expect("valid limits");
     let body: Vec<Vec3> = fibonacci_directions(20).into_iter().map(|d| 70.0 * d).collect();
-    let net = closed_net_from_hull(&body).unwrap();
+    let net = closed_net_from_hull(&body).expect("closed net");
     assert_eq!(net.faces.len(), 36);
     let centre0 = Vec3::new(100.0, -50.0, 30.0);
     let mut policy = StraightToGoal::new(&StraightToGoalParams::default(), limits);

@@ -541,8 +541,7 @@ mod tests {
         pol.build_face_spheres(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
         let net = pol.net_term(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), 0);
         assert!(net.z > 0.0 && net.x.abs() < 1e-12 && net.y.abs() < 1e-12, "{net}");
-        let mut p2 = LeaderFollowerParams::default();
-        p2.net_faces_considered = 2;
+        let p2 = LeaderFollowerParams { net_faces_considered: 2, ..LeaderFollowerParams::default() };
         let mut pol2 = LeaderFollower::new(&p2.check().unwrap(), limits(), &r);
         pol2.build_face_spheres(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
         let both = pol2.net_term(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), 0);

@@ -84,7 +84,7 @@ pub struct CheckedAttackerModel {
 /// The validated parameters, prepared for building a policy.
 #[derive(Debug, Clone, PartialEq)]
 enum Prepared {
-    LeaderFollower(LeaderFollowerChecked),
+    LeaderFollower(Box<LeaderFollowerChecked>),
     StraightToGoal(StraightToGoalParams),
 }
 
@@ -93,7 +93,7 @@ impl AttackerModel {
     /// scenario adds `attackers.model.` with [`ParamError::within`]).
     pub fn check(&self) -> Result<CheckedAttackerModel, ParamError> {
         let prepared = match self {
-            Self::LeaderFollower(p) => Prepared::LeaderFollower(p.check()?),
+            Self::LeaderFollower(p) => Prepared::LeaderFollower(Box::new(p.check()?)),
             Self::StraightToGoal(p) => {
                 p.check()?;
                 Prepared::StraightToGoal(*p)
