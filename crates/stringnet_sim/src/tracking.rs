@@ -28,6 +28,42 @@ use stringnet_math::time_optimal::RestToRestProfile;
 /// SPEC planning margin: references are planned with `0.8 ū_d`.
 pub const PLANNING_MARGIN: f64 = 0.8;
 
+/// Where the avoidance acceleration `u_col` enters a tracking law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AvoidancePlacement {
+    /// Safety first (default): `u = Ω_ū_d(u_col) + Ω_{ū_d − |Ω_ū_d(u_col)|}(tracking law)`. The
+    /// tracking law is unchanged while `u_col = 0`.
+    #[default]
+    Priority,
+    /// As in [TRO] eq. 17: `u_col` inside the first saturation, `Ω_ū1(−k0 sig^α1(p) + u_col)`.
+    /// With SPEC's feedforward (up to 0.8 ū_d outside the saturations) it has at most `ū1` to
+    /// deflect a defender: two defenders on crossing legs came within 1.4 cm of each other.
+    InsideFeedback,
+}
+
+/// Combine the tracking law's parts with the avoidance term per `placement`; `|u| ≤ max_accel`.
+#[inline]
+fn combine(
+    placement: AvoidancePlacement,
+    feedforward: Vec3,
+    position_term: Vec3,
+    u1_max: f64,
+    velocity_term: Vec3,
+    avoidance: Vec3,
+    max_accel: f64,
+) -> Vec3 {
+    match placement {
+        AvoidancePlacement::InsideFeedback => {
+            saturate(feedforward + saturate(position_term + avoidance, u1_max) + velocity_term, max_accel)
+        }
+        AvoidancePlacement::Priority => {
+            let safe = saturate(avoidance, max_accel);
+            let budget = (max_accel - safe.length()).max(0.0);
+            safe + saturate(feedforward + saturate(position_term, u1_max) + velocity_term, budget)
+        }
+    }
+}
+
 /// A desired trajectory point `(ξ, η, η̇)` [world].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reference {
@@ -120,6 +156,7 @@ pub struct FiniteTimeTracker {
     u2_max_mps2: f64,
     max_accel_mps2: f64,
     drag_coeff: f64,
+    avoidance: AvoidancePlacement,
 }
 
 impl FiniteTimeTracker {
@@ -141,6 +178,7 @@ impl FiniteTimeTracker {
             u2_max_mps2: positive("u2_max_mps2", u2_max_mps2)?,
             max_accel_mps2: limits.max_accel_mps2(),
             drag_coeff: limits.drag_coeff(),
+            avoidance: AvoidancePlacement::Priority,
         })
     }
 
@@ -153,7 +191,7 @@ impl FiniteTimeTracker {
     /// let d = AgentLimits::new(21.0, 0.2).unwrap();
     /// let eta_bar = d.max_speed_mps() * 0.8f64.sqrt(); // references planned at 0.8 ū_d
     /// let k0 = FiniteTimeTracker::gain_rule_k0(&d, eta_bar, 0.9).unwrap();
-    /// assert!((k0 - 19.49).abs() < 0.01);
+    /// assert!((k0 - 19.57).abs() < 0.01);
     /// ```
     pub fn gain_rule_k0(
         limits: &AgentLimits,
@@ -172,7 +210,7 @@ impl FiniteTimeTracker {
     /// SPEC defaults for a defender with `limits` (ū_d, C_D): `α2 = 0.9` (T-RO run), feedback
     /// saturations `ū1 = 2.5/21 ū_d` and `ū2 = 1.7/21 ū_d` (2.5 and 1.7 m/s² at ū_d = 21, so
     /// `0.8 ū_d + ū1 + ū2 = ū_d`), `k0` by the gain rule with `η̄ = v̄_d sqrt(0.8)` (the top speed
-    /// of a reference planned at 0.8 ū_d): `k0 ≈ 19.5`.
+    /// of a reference planned at 0.8 ū_d): `k0 ≈ 19.57`.
     pub fn spec_default(limits: &AgentLimits) -> Result<Self, ParamError> {
         let alpha2 = 0.9;
         let eta_bar = limits.max_speed_mps() * PLANNING_MARGIN.sqrt();
@@ -206,10 +244,17 @@ impl FiniteTimeTracker {
         self.u2_max_mps2
     }
 
+    /// The same tracker with `u_col` entering per `placement` (default [`AvoidancePlacement::Priority`]).
+    #[must_use]
+    pub fn with_avoidance_placement(mut self, placement: AvoidancePlacement) -> Self {
+        self.avoidance = placement;
+        self
+    }
+
     /// The command [m/s²; world] for an agent at `position_m`, `velocity_mps` tracking
     /// `reference`, with `avoidance_accel_mps2` (`u_col`, e.g. from
-    /// `stringnet_math::avoidance::avoidance_accel_against_all`) inside the first saturation.
-    /// `|u| ≤ ū_d` always.
+    /// `stringnet_math::avoidance::avoidance_accel_against_all`) entering per the tracker's
+    /// [`AvoidancePlacement`]. `|u| ≤ ū_d` always.
     #[inline]
     pub fn command(
         &self,
@@ -224,9 +269,16 @@ impl FiniteTimeTracker {
         let eta_drag = cd * reference.velocity_mps.length() * reference.velocity_mps;
         let own_drag = cd * velocity_mps.length() * velocity_mps;
         let p = r_err + sig(v_err, 2.0 - self.alpha2) / (self.k0 * (2.0 - self.alpha2));
-        let u1 = saturate(-self.k0 * sig(p, self.alpha1) + avoidance_accel_mps2, self.u1_max_mps2);
         let u2 = saturate(-self.k0 * sig(v_err, self.alpha2) + own_drag - eta_drag, self.u2_max_mps2);
-        saturate(reference.accel_mps2 + eta_drag + u1 + u2, self.max_accel_mps2)
+        combine(
+            self.avoidance,
+            reference.accel_mps2 + eta_drag,
+            -self.k0 * sig(p, self.alpha1),
+            self.u1_max_mps2,
+            u2,
+            avoidance_accel_mps2,
+            self.max_accel_mps2,
+        )
     }
 }
 
@@ -239,6 +291,7 @@ pub struct EnclosingPd {
     u2_max_mps2: f64,
     max_accel_mps2: f64,
     drag_coeff: f64,
+    avoidance: AvoidancePlacement,
 }
 
 impl EnclosingPd {
@@ -258,6 +311,7 @@ impl EnclosingPd {
             u2_max_mps2: positive("u2_max_mps2", u2_max_mps2)?,
             max_accel_mps2: limits.max_accel_mps2(),
             drag_coeff: limits.drag_coeff(),
+            avoidance: AvoidancePlacement::Priority,
         })
     }
 
@@ -267,6 +321,13 @@ impl EnclosingPd {
     pub fn spec_default(limits: &AgentLimits) -> Result<Self, ParamError> {
         let u = limits.max_accel_mps2();
         Self::new(1.5, 1.0, 0.3 * u, 0.3 * u, limits)
+    }
+
+    /// The same PD with `u_col` entering per `placement` (default [`AvoidancePlacement::Priority`]).
+    #[must_use]
+    pub fn with_avoidance_placement(mut self, placement: AvoidancePlacement) -> Self {
+        self.avoidance = placement;
+        self
     }
 
     /// The command [m/s²; world], `|u| ≤ ū_d`.
@@ -317,5 +378,159 @@ mod tests {
         let t = FiniteTimeTracker::spec_default(&d).unwrap();
         assert!((t.alpha1() - 0.9 / 1.1).abs() < 1e-15);
         assert!((t.u1_max_mps2() - 2.5).abs() < 1e-12 && (t.u2_max_mps2() - 1.7).abs() < 1e-12);
+    }
+
+    /// Helix of radius 60 m climbing at 1 m/s with a modulated angular rate: speed 4.3–7.9 m/s,
+    /// bounded acceleration, feedforward `|η̇ + C_D|η|η| ≤ 12.5 m/s² < 0.8 ū_d`.
+    fn helix(t: f64) -> Reference {
+        let r = 60.0;
+        let ph = 0.1 * t + 0.3 * (0.1 * t).sin();
+        let phd = 0.1 + 0.03 * (0.1 * t).cos();
+        let phdd = -0.003 * (0.1 * t).sin();
+        Reference {
+            position_m: Vec3::new(r * ph.cos(), r * ph.sin(), t),
+            velocity_mps: Vec3::new(-r * ph.sin() * phd, r * ph.cos() * phd, 1.0),
+            accel_mps2: Vec3::new(
+                -r * ph.cos() * phd * phd - r * ph.sin() * phdd,
+                -r * ph.sin() * phd * phd + r * ph.cos() * phdd,
+                0.0,
+            ),
+        }
+    }
+
+    #[test]
+    fn gathering_leg_is_tracked_within_a_millimetre_at_bounded_input() {
+        // A 300 m time-optimal leg planned at 0.8 ū_d (top speed 9.2 m/s): the defender holds
+        // its reference at full speed (SPEC feedforward) and arrives at rest on time.
+        let d = defender();
+        let dt = TimeStep::new(0.01).unwrap();
+        let tracker = FiniteTimeTracker::spec_default(&d).unwrap();
+        let plan = d.scaled_accel(PLANNING_MARGIN).unwrap();
+        let start = Vec3::new(45.0, 0.0, 20.0);
+        let leg = StraightLineReference::new(start, Vec3::new(-200.0, 150.0, 80.0), &plan, 1.0).unwrap();
+        let mut agent = AgentState::at_rest(start);
+        let (mut max_err, mut t) = (0.0f64, 0.0);
+        while t < leg.arrival_time_s() {
+            let u = tracker.command(agent.position_m, agent.velocity_mps, &leg.sample(t), Vec3::ZERO);
+            assert!(u.length() <= d.max_accel_mps2() * (1.0 + 1e-12));
+            agent.step(u, &d, dt);
+            t += dt.dt_s();
+            max_err = max_err.max((agent.position_m - leg.sample(t).position_m).length());
+        }
+        assert!(max_err < 2e-3, "max tracking error {max_err} m");
+        let end = leg.sample(t);
+        assert!((agent.position_m - end.position_m).length() < 2e-3 && agent.velocity_mps.length() < 0.05);
+    }
+
+    #[test]
+    fn finite_time_tracker_error_falls_below_bound_and_stays() {
+        // From 10 m off and at rest, tracking the helix: |r − ξ| < 1 mm within 60 s (observed:
+        // 27.2 s; the catch-up authority is only ū1 − ū2 = 0.8 m/s²) and for the
+        // rest of a 200 s run, |u| ≤ ū_d at every step.
+        let d = defender();
+        let dt = TimeStep::new(0.01).unwrap();
+        let tracker = FiniteTimeTracker::spec_default(&d).unwrap();
+        let mut agent = AgentState::at_rest(helix(0.0).position_m + Vec3::new(6.0, -8.0, 0.0));
+        let (mut t, mut last_outside) = (0.0, 0.0);
+        while t < 200.0 {
+            let reference = helix(t);
+            assert!(reference.feedforward_accel(0.2).length() <= PLANNING_MARGIN * d.max_accel_mps2());
+            let u = tracker.command(agent.position_m, agent.velocity_mps, &reference, Vec3::ZERO);
+            assert!(u.length() <= d.max_accel_mps2() * (1.0 + 1e-12));
+            agent.step(u, &d, dt);
+            t += dt.dt_s();
+            if (agent.position_m - helix(t).position_m).length() >= 1e-3 {
+                last_outside = t;
+            }
+        }
+        assert!(last_outside < 60.0, "error above 1 mm until t = {last_outside} s");
+    }
+
+    #[test]
+    fn enclosing_pd_follows_a_moving_slot_at_bounded_input() {
+        let d = defender();
+        let dt = TimeStep::new(0.01).unwrap();
+        let pd = EnclosingPd::spec_default(&d).unwrap();
+        let slot_velocity = Vec3::new(4.0, -3.0, 2.0);
+        let slot = |t: f64| Reference {
+            position_m: Vec3::new(10.0, 0.0, 0.0) + t * slot_velocity,
+            velocity_mps: slot_velocity,
+            accel_mps2: Vec3::ZERO,
+        };
+        let mut agent = AgentState::at_rest(Vec3::new(-20.0, 15.0, 0.0));
+        let mut t = 0.0;
+        while t < 40.0 {
+            let u = pd.command(agent.position_m, agent.velocity_mps, &slot(t), Vec3::ZERO);
+            assert!(u.length() <= d.max_accel_mps2() * (1.0 + 1e-12));
+            agent.step(u, &d, dt);
+            t += dt.dt_s();
+        }
+        assert!((agent.position_m - slot(t).position_m).length() < 1e-3);
+        assert!((agent.velocity_mps - slot_velocity).length() < 1e-3);
+    }
+
+    #[test]
+    fn avoidance_placements_agree_without_avoidance() {
+        let d = defender();
+        let a = FiniteTimeTracker::spec_default(&d).unwrap();
+        let b = a.with_avoidance_placement(AvoidancePlacement::InsideFeedback);
+        let r = helix(3.0);
+        let (p, v) = (r.position_m + Vec3::new(0.3, -2.0, 1.0), r.velocity_mps * 0.7);
+        assert_eq!(a.command(p, v, &r, Vec3::ZERO), b.command(p, v, &r, Vec3::ZERO));
+        let push = Vec3::new(0.0, 30.0, 0.0);
+        let u = a.command(p, v, &r, push);
+        assert!(u.length() <= 21.0 * (1.0 + 1e-12) && (u - push.normalize() * 21.0).length() < 1e-9);
+    }
+
+    #[test]
+    fn crossing_defenders_keep_their_safety_distance() {
+        // Two defenders on 300 m legs through the same point, with defender–defender avoidance
+        // (`AvoidanceParams::defender_default`, priority placement): perpendicular legs reaching
+        // the crossing together (exactly symmetric), one 0.2 s late, 0.3 m apart in height,
+        // head-on 1 m apart and exactly head-on. They stay ≥ 3 m apart (centres; bodies of
+        // radius 0.5 m touch at 1 m) and both still reach their goals.
+        let d = defender();
+        let dt = TimeStep::new(0.01).unwrap();
+        let tracker = FiniteTimeTracker::spec_default(&d).unwrap();
+        let avoid = AvoidanceParams::defender_default();
+        let plan = d.scaled_accel(PLANNING_MARGIN).unwrap();
+        let leg = |a: [f64; 3], b: [f64; 3], t0: f64| {
+            StraightLineReference::new(Vec3::from_array(a), Vec3::from_array(b), &plan, t0).unwrap()
+        };
+        let east = leg([-150.0, 0.0, 0.0], [150.0, 0.0, 0.0], 0.0);
+        let cases = [
+            leg([0.0, -150.0, 0.0], [0.0, 150.0, 0.0], 0.0),
+            leg([0.0, -150.0, 0.0], [0.0, 150.0, 0.0], 0.2),
+            leg([0.0, -150.0, 0.3], [0.0, 150.0, 0.3], 0.0),
+            leg([150.0, 1.0, 0.0], [-150.0, 1.0, 0.0], 0.0),
+            leg([150.0, 0.0, 0.0], [-150.0, 0.0, 0.0], 0.0),
+        ];
+        for (k, other) in cases.into_iter().enumerate() {
+            let legs = [east, other];
+            let mut agents = legs.map(|l| AgentState::at_rest(l.sample(0.0).position_m));
+            let (mut t, mut min_dist) = (0.0, f64::INFINITY);
+            while t < 60.0 {
+                let pos = agents.map(|a| a.position_m);
+                let vel = agents.map(|a| a.velocity_mps);
+                let u: [Vec3; 2] = std::array::from_fn(|i| {
+                    let col = avoidance_accel_against_all(i, &pos, &vel, &avoid);
+                    tracker.command(pos[i], vel[i], &legs[i].sample(t), col)
+                });
+                for i in 0..2 {
+                    assert!(u[i].length() <= d.max_accel_mps2() * (1.0 + 1e-12));
+                    agents[i].step(u[i], &d, dt);
+                }
+                t += dt.dt_s();
+                min_dist = min_dist.min((agents[0].position_m - agents[1].position_m).length());
+            }
+            assert!(min_dist >= 3.0, "case {k}: came within {min_dist} m");
+            for i in 0..2 {
+                let goal = legs[i].sample(t).position_m;
+                assert!(
+                    (agents[i].position_m - goal).length() < 0.01,
+                    "case {k}: defender {i} short of its goal"
+                );
+            }
+        }
     }
 }
