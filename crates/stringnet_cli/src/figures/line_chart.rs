@@ -28,6 +28,8 @@ pub struct Series {
     pub color: RGBColor,
     /// How the points are drawn.
     pub marker: Marker,
+    /// Line width [px].
+    pub width_px: u32,
 }
 
 /// A chart: title, axis labels, series, and optional fixed axis ranges.
@@ -47,7 +49,8 @@ pub struct LineChart {
     pub y_range: Option<Range<f64>>,
 }
 
-/// The range of `values` padded by `pad` of its width on both sides (`0..1` when empty).
+/// The range of `values` padded by `pad` of its width on both sides (`0..1` when empty, a range
+/// around the value when all are equal).
 fn fitted_range(values: impl Iterator<Item = f64>, pad: f64) -> Range<f64> {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
@@ -55,8 +58,22 @@ fn fitted_range(values: impl Iterator<Item = f64>, pad: f64) -> Range<f64> {
     if !lo.is_finite() {
         return 0.0..1.0;
     }
-    let width = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
-    (lo - pad * width)..(hi + pad * width)
+    if hi > lo {
+        let width = hi - lo;
+        (lo - pad * width)..(hi + pad * width)
+    } else {
+        // One value: centre it in a range of width max(|v|, 1).
+        let half = 0.5 * lo.abs().max(1.0);
+        (lo - half)..(hi + half)
+    }
+}
+
+/// A tick label: the shortest of `v` to 6 decimals (`50`, `0.35`), never `50.0` or
+/// `0.30000000000000004`.
+fn tick_label(v: &f64) -> String {
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".to_owned() } else { s.to_owned() }
 }
 
 /// Draws `chart` into `area` (axes, grid, series, legend in the upper right).
@@ -77,6 +94,8 @@ pub fn draw_line_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart:
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 16))
         .light_line_style(RGBColor(235, 235, 235))
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .draw()
         .map_err(draw_error)?;
     for s in &chart.series {
@@ -86,7 +105,7 @@ pub fn draw_line_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart:
         let legend =
             move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2));
         if matches!(s.marker, Marker::Line | Marker::LineAndDots) {
-            ctx.draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(2)))
+            ctx.draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(s.width_px)))
                 .map_err(draw_error)?
                 .label(&s.label)
                 .legend(legend);
@@ -119,6 +138,10 @@ mod tests {
         let r = fitted_range([1.0, 3.0].into_iter(), 0.05);
         assert!((r.start - 0.9).abs() < 1e-12 && (r.end - 3.1).abs() < 1e-12);
         assert_eq!(fitted_range(std::iter::empty(), 0.05), 0.0..1.0);
+        assert_eq!(
+            (tick_label(&50.0), tick_label(&0.30000000000000004), tick_label(&-0.0)),
+            ("50".into(), "0.3".into(), "0".into())
+        );
         let single = fitted_range([2.0, f64::NAN].into_iter(), 0.0);
         assert!(single.start < single.end);
     }

@@ -51,6 +51,7 @@ impl Camera {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Framing {
     /// Fit everything in the scene, with a small margin.
+    #[allow(dead_code, reason = "for the mission snapshots, which reuse this painter")]
     Auto,
     /// A square view of half-width `half_extent` (scene units) around `centre` — use the same one
     /// in several panels to keep one scale.
@@ -91,11 +92,6 @@ impl Scene3d {
     /// An empty scene.
     pub fn new() -> Self {
         Self::default()
-    }
-
-    /// Whether nothing has been added.
-    pub fn is_empty(&self) -> bool {
-        self.prims.is_empty()
     }
 
     /// A dot of `radius_px` pixels at each point.
@@ -141,6 +137,7 @@ impl Scene3d {
 
     /// A wireframe sphere: `meridians` great circles through the poles (world `z`) and
     /// `parallels` circles of latitude, each drawn with 48 segments.
+    #[allow(dead_code, reason = "for the mission snapshots (spheres P and S)")]
     pub fn wire_sphere(
         &mut self,
         centre: Vec3,
@@ -331,7 +328,6 @@ mod tests {
     fn builders_skip_out_of_range_indices() {
         let pts = [Vec3::ZERO, Vec3::X, Vec3::Y];
         let mut s = Scene3d::new();
-        assert!(s.is_empty());
         s.edges(&pts, &[[0, 1], [1, 7]], BLACK, 1);
         let style = FaceStyle { color: BLUE, alpha: 0.3, shade: true };
         s.faces(&pts, &[[0, 1, 2], [0, 1, 9]], style);
