@@ -31,7 +31,8 @@
 //! Guarantee: no γ smaller than the returned one qualifies, except inside windows narrower than
 //! `tolerance_m` (default 0.1 m) and, at the crossing itself, by less than `tolerance_m`.
 //! When nothing qualifies the same bound drives a branch and bound for `max L` (intervals whose
-//! bound cannot beat the best lead by more than `lead_tolerance_s` are dropped; width ≥ tolerance).
+//! bound cannot beat the best lead by more than `lead_tolerance_s` are dropped, down to a width of
+//! `1e-6` m), so the returned lead is within `lead_tolerance_s` of the largest.
 //! During the search `T_d` is evaluated as `T(d*)` with `d*²` the bottleneck value of the
 //! squared-distance matrix — exact, since `T` is increasing — so only the final plan computes
 //! the time matrix.
@@ -323,6 +324,10 @@ pub struct GatheringPlan {
     pub candidates_evaluated: usize,
 }
 
+/// Smallest interval the infeasible branch and bound splits [m] (guarantees termination where the
+/// bound is loose, i.e. near a zero bottleneck distance, where `T'` is unbounded).
+const MIN_WIDTH_M: f64 = 1e-6;
+
 /// Gathering planner with reusable buffers.
 #[derive(Debug, Clone, Default)]
 pub struct GatheringPlanner {
@@ -460,7 +465,7 @@ impl GatheringPlanner {
         b: Sample,
         best: &mut Sample,
     ) -> Result<(), GatheringError> {
-        if b.gamma_m - a.gamma_m <= settings.tolerance_m
+        if b.gamma_m - a.gamma_m <= MIN_WIDTH_M
             || ctx.lead_bound(a, b) <= best.lead_s + settings.lead_tolerance_s
         {
             return Ok(());
@@ -730,9 +735,13 @@ mod tests {
 
     #[test]
     fn default_scenario_plan_is_feasible_and_farthest() {
+        // The real 20-point plane: ρ_sn = sqrt((45 + 10)² + 84.6²/3), k_pl = (84.6 − 4)/R_hs^max.
         let defenders = default_defenders();
-        let slots = disk_slots(20, 73.56);
-        let p = problem(&defenders, &slots, default_attackers_centre(), 73.56);
+        let rho_sn = (55.0f64.powi(2) + 84.6f64.powi(2) / 3.0).sqrt();
+        let f = crate::formation::formations(20, rho_sn, 1.0).unwrap();
+        let k_pl = (84.6 - 4.0) / f.hemisphere_max_edge_m();
+        let slots = f.with_k_pl(k_pl).unwrap().plane_in_body;
+        let p = problem(&defenders, &slots, default_attackers_centre(), k_pl * rho_sn);
         let s = GatheringSettings::default();
         let plan = plan_gathering(&p, &s).unwrap();
         assert!(plan.feasible, "{plan:?}");
@@ -740,6 +749,32 @@ mod tests {
         assert!(plan.candidates_evaluated < 80, "{} evaluations", plan.candidates_evaluated);
         assert_plan_consistent(&p, &s, &plan);
         assert_search_guarantee(&p, &s, &plan);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+        /// The search's claim: no centre farther from P (by more than the tolerance) has the
+        /// required lead; when none has it, no centre beats the returned lead.
+        #[test]
+        fn search_returns_farthest_qualifying_centre(
+            n in 1usize..=6,
+            seed in proptest::prelude::any::<u64>(),
+            lead in 0.0f64..30.0,
+        ) {
+            use rand::{Rng, SeedableRng};
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let mut v = |s: f64| Vec3::new(rng.random_range(-s..s), rng.random_range(-s..s), rng.random_range(-s..s));
+            let defenders: Vec<Vec3> = (0..n).map(|_| v(300.0)).collect();
+            let slots: Vec<Vec3> = (0..n).map(|_| v(30.0) * Vec3::new(1.0, 1.0, 0.0)).collect();
+            let r_ac = v(600.0);
+            let p = problem(&defenders, &slots, r_ac, 30.0);
+            let s = GatheringSettings { lead_time_s: lead, ..GatheringSettings::default() };
+            if let Ok(plan) = plan_gathering(&p, &s) {
+                assert_plan_consistent(&p, &s, &plan);
+                assert_search_guarantee(&p, &s, &plan);
+            }
+        }
     }
 
     #[test]
@@ -772,6 +807,7 @@ mod tests {
         let s = GatheringSettings::default();
         let plan = plan_gathering(&p, &s).unwrap();
         assert!(!plan.feasible);
+        assert!(plan.candidates_evaluated < 120, "{} evaluations", plan.candidates_evaluated);
         assert_plan_consistent(&p, &s, &plan);
         assert_search_guarantee(&p, &s, &plan);
     }
