@@ -70,3 +70,14 @@ impl Drop for Staged {
         let _ = fs::remove_dir_all(&self.stage);
     }
 }
+
+/// Writes `text` and a newline to stdout; a closed pipe (`stringnet … | head`) is not an error
+/// and never a panic (unlike `println!`).
+pub fn print_stdout(text: &str) -> Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e).context("writing to stdout"),
+        _ => Ok(()),
+    }
+}

@@ -15,7 +15,7 @@
 use crate::figures::line_chart::{LineChart, Marker, Series, draw_line_chart};
 use crate::figures::net3d::{Camera, FaceStyle, Framing, Scene3d, draw_scene};
 use crate::figures::{FONT, draw_error, render_png};
-use crate::output::Staged;
+use crate::output::{Staged, print_stdout};
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -331,7 +331,7 @@ pub fn run(args: &Args) -> Result<()> {
     staged.write("fig5_formations.csv", fig5_csv(&panels).as_bytes())?;
 
     let dir = staged.commit()?;
-    println!("wrote Figs. 3, 4, 5 (PNG + CSV) to {}", dir.display());
+    print_stdout(&format!("wrote Figs. 3, 4, 5 (PNG + CSV) to {}", dir.display()))?;
     Ok(())
 }
 

@@ -6,6 +6,7 @@
 //! `--seed` asks for a seeded search (`thomson::solve`).
 
 use crate::InputError;
+use crate::output::print_stdout;
 use anyhow::{Result, anyhow};
 use serde::Serialize;
 use stringnet_math::Vec3;
@@ -213,9 +214,9 @@ fn summary(r: &Report) -> String {
 pub fn run(args: &Args) -> Result<()> {
     let report = build(args)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        print_stdout(&serde_json::to_string_pretty(&report)?)?;
     } else {
-        println!("{}", summary(&report));
+        print_stdout(&summary(&report))?;
     }
     Ok(())
 }

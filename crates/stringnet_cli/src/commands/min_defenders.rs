@@ -6,6 +6,7 @@
 
 use crate::InputError;
 use crate::commands::formation::MAX_DEFENDERS;
+use crate::output::print_stdout;
 use anyhow::Result;
 use serde::Serialize;
 use stringnet_math::min_defenders::{
@@ -144,9 +145,9 @@ fn summary(r: &Report) -> String {
 pub fn run(args: &Args) -> Result<()> {
     let report = compute(args)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        print_stdout(&serde_json::to_string_pretty(&report)?)?;
     } else {
-        println!("{}", summary(&report));
+        print_stdout(&summary(&report))?;
     }
     Ok(())
 }

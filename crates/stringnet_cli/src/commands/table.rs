@@ -5,7 +5,7 @@
 
 use crate::InputError;
 use crate::commands::formation::{MAX_DEFENDERS, MIN_DEFENDERS};
-use crate::output::write_atomic;
+use crate::output::{print_stdout, write_atomic};
 use anyhow::{Result, anyhow};
 use std::path::PathBuf;
 use stringnet_math::min_defenders::{TABLE_MAX_N, r_rel_table, r_rel_table_tsv};
@@ -39,7 +39,7 @@ pub fn run(args: &Args) -> Result<()> {
             write_atomic(path, tsv.as_bytes())?;
             eprintln!("wrote R_rel for N = 4..={} to {}", args.max_n, path.display());
         }
-        None => print!("{tsv}"),
+        None => print_stdout(tsv.trim_end())?,
     }
     Ok(())
 }
