@@ -39,7 +39,7 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub shape: Shape,
     /// Number of defenders N (4 ≤ N ≤ 1000).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub defenders: usize,
     /// Sphere radius ρ_sn [m]. Default 1: the unit formation, whose edge lengths are R/ρ_sn.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
@@ -51,10 +51,10 @@ pub struct Args {
     pub max_edge: Option<f64>,
     /// Use a seeded Thomson search instead of the stored best-known configuration: one L-BFGS
     /// minimisation from a random start drawn with this seed (or basin hopping with --hops).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// With --seed: basin-hopping steps after the local minimisation (0 = local minimum only).
-    #[arg(long, default_value_t = 0, requires = "seed")]
+    #[arg(long, default_value_t = 0, requires = "seed", allow_negative_numbers = true)]
     pub hops: usize,
     /// Print the full result as JSON (positions, edges, faces) instead of a short summary.
     #[arg(long)]
