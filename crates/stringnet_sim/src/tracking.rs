@@ -21,7 +21,7 @@
 //! - Bhat, Bernstein, *Geometric homogeneity with applications to finite-time stability*, 2005.
 
 use stringnet_math::Vec3;
-use stringnet_math::dynamics::{AgentLimits, saturate, sig};
+use stringnet_math::dynamics::{AgentLimits, SNAP_SPEED_MPS, saturate, sig};
 use stringnet_math::param::{ParamError, in_open_interval, non_negative, positive};
 use stringnet_math::time_optimal::RestToRestProfile;
 
@@ -268,8 +268,16 @@ impl FiniteTimeTracker {
         let v_err = velocity_mps - reference.velocity_mps;
         let eta_drag = cd * reference.velocity_mps.length() * reference.velocity_mps;
         let own_drag = cd * velocity_mps.length() * velocity_mps;
-        let p = r_err + sig(v_err, 2.0 - self.alpha2) / (self.k0 * (2.0 - self.alpha2));
-        let u2 = saturate(-self.k0 * sig(v_err, self.alpha2) + own_drag - eta_drag, self.u2_max_mps2);
+        // sig^α2(ṽ) = ṽ |ṽ|^(α2−1) and sig^(2−α2)(ṽ) = ṽ / |ṽ|^(α2−1): one powf for both.
+        let v_norm = v_err.length();
+        let (sig_v, sig_v_2ma2) = if v_norm < SNAP_SPEED_MPS {
+            (Vec3::ZERO, Vec3::ZERO)
+        } else {
+            let m = v_norm.powf(self.alpha2 - 1.0);
+            (v_err * m, v_err / m)
+        };
+        let p = r_err + sig_v_2ma2 / (self.k0 * (2.0 - self.alpha2));
+        let u2 = saturate(-self.k0 * sig_v + own_drag - eta_drag, self.u2_max_mps2);
         combine(
             self.avoidance,
             reference.accel_mps2 + eta_drag,
