@@ -1,1 +1,292 @@
-//! (module under construction: see ARCHITECTURE.md)
+//! Observers of a run that produce its outputs (SPEC "What a run writes"): `summary.json`,
+//! `trajectory.csv`, `net.json` and `events.json`, as bytes. Writing them to disk (atomically) is
+//! the caller's job. Same scenario and seed → identical bytes, except `wall_time_s`.
+
+use crate::mission::{Event, Mission, Outcome, StepReport};
+use crate::phases::PhaseName;
+use crate::world::NetState;
+use serde::Serialize;
+use std::fmt::Write as _;
+use stringnet_math::{Quat, Vec3};
+
+/// The CSV header of `trajectory.csv`.
+pub const TRAJECTORY_HEADER: &str = "t,phase,role,id,x,y,z,vx,vy,vz,ux,uy,uz,qw,qx,qy,qz\n";
+
+/// One interval of `net.json`: the attached net between two times.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NetInterval {
+    /// Start [s].
+    pub t_from: f64,
+    /// End [s] (the run's end for the last interval).
+    pub t_to: f64,
+    /// none, open or closed.
+    pub state: NetState,
+    /// Edges by defender id.
+    pub edges: Vec<[usize; 2]>,
+    /// Faces by defender id.
+    pub faces: Vec<[usize; 3]>,
+}
+
+/// Entry times [s] of each phase (`null` for a phase never entered).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct PhaseTimes {
+    /// Gathering (0).
+    pub gathering: Option<f64>,
+    /// Seeking.
+    pub seeking: Option<f64>,
+    /// Enclosing.
+    pub enclosing: Option<f64>,
+    /// The closed net attached.
+    pub closed: Option<f64>,
+    /// Herding.
+    pub herding: Option<f64>,
+    /// The run ended.
+    pub done: Option<f64>,
+}
+
+/// The files of a finished run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunFiles {
+    /// `summary.json`.
+    pub summary_json: String,
+    /// `trajectory.csv` (header only when recording was off).
+    pub trajectory_csv: String,
+    /// `net.json`.
+    pub net_json: String,
+    /// `events.json`.
+    pub events_json: String,
+}
+
+/// Records a run step by step.
+#[derive(Debug, Clone)]
+pub struct Recorder {
+    trajectory: Option<String>,
+    sample_every_steps: u64,
+    events: Vec<Event>,
+    nets: Vec<NetInterval>,
+    phase_times: PhaseTimes,
+}
+
+impl Recorder {
+    /// A recorder for `mission` (call before the first step); `trajectory` off keeps only the
+    /// summary, the nets and the events (for benchmarks).
+    pub fn new(mission: &Mission, trajectory: bool) -> Recorder {
+        let cfg = &mission.scenario.config.time;
+        let sample_every_steps = ((cfg.record_every_s / cfg.dt_s).round() as u64).max(1);
+        let mut rec = Recorder {
+            trajectory: trajectory.then(|| String::from(TRAJECTORY_HEADER)),
+            sample_every_steps,
+            events: Vec::new(),
+            nets: vec![NetInterval {
+                t_from: 0.0,
+                t_to: 0.0,
+                state: NetState::None,
+                edges: Vec::new(),
+                faces: Vec::new(),
+            }],
+            phase_times: PhaseTimes { gathering: Some(0.0), ..PhaseTimes::default() },
+        };
+        rec.sample(mission);
+        rec
+    }
+
+    /// Observes one step's result.
+    pub fn observe(&mut self, mission: &Mission, report: &StepReport) {
+        for e in &report.events {
+            match e {
+                Event::PhaseChanged { t_s: t, to, .. } => match to {
+                    PhaseName::Seeking => self.phase_times.seeking = Some(*t),
+                    PhaseName::Enclosing => self.phase_times.enclosing = Some(*t),
+                    PhaseName::Herding => self.phase_times.herding = Some(*t),
+                    PhaseName::Gathering | PhaseName::Done => {}
+                },
+                Event::NetAttached { t_s: t, state, .. } => {
+                    let t = *t;
+                    if *state == NetState::Closed {
+                        self.phase_times.closed = Some(t);
+                    }
+                    if let Some(last) = self.nets.last_mut() {
+                        last.t_to = t;
+                    }
+                    let topo = &mission.world.net.topology;
+                    self.nets.push(NetInterval {
+                        t_from: t,
+                        t_to: t,
+                        state: *state,
+                        edges: topo.edges.clone(),
+                        faces: topo.faces.clone(),
+                    });
+                }
+                Event::Finished { .. } => self.phase_times.done = Some(mission.world.t_s),
+                _ => {}
+            }
+        }
+        self.events.extend(report.events.iter().cloned());
+        if let Some(last) = self.nets.last_mut() {
+            last.t_to = mission.world.t_s;
+        }
+        if mission.world.steps.is_multiple_of(self.sample_every_steps) || report.finished.is_some() {
+            self.sample(mission);
+        }
+    }
+
+    fn sample(&mut self, mission: &Mission) {
+        let Some(csv) = self.trajectory.as_mut() else { return };
+        let w = &mission.world;
+        let phase = w.phase.name().as_str();
+        let t = w.t_s;
+        for (id, (a, u)) in w.attackers.iter().zip(&w.attacker_inputs_mps2).enumerate() {
+            row(csv, t, phase, "attacker", id, a.position_m, a.velocity_mps, *u, None);
+        }
+        for (id, (d, u)) in w.defenders.iter().zip(&w.defender_inputs_mps2).enumerate() {
+            row(csv, t, phase, "defender", id, d.position_m, d.velocity_mps, *u, None);
+        }
+        let c = mission.formation_centre();
+        row(
+            csv,
+            t,
+            phase,
+            "centre",
+            0,
+            c.position_m,
+            c.velocity_mps,
+            c.accel_cmd_mps2,
+            Some(c.world_from_body),
+        );
+    }
+
+    /// The run's files. `wall_time_s` is the only value that differs between identical runs.
+    pub fn finish(self, mission: &Mission, outcome: Outcome, wall_time_s: f64) -> RunFiles {
+        let summary = summary(mission, outcome, wall_time_s, &self.phase_times);
+        RunFiles {
+            summary_json: to_json(&summary),
+            trajectory_csv: self.trajectory.unwrap_or_else(|| String::from(TRAJECTORY_HEADER)),
+            net_json: to_json(&self.nets),
+            events_json: to_json(&self.events),
+        }
+    }
+}
+
+fn to_json<T: Serialize>(value: &T) -> String {
+    // Serialising plain data with string keys cannot fail; an empty object is the safe fallback.
+    let mut s = serde_json::to_string_pretty(value).unwrap_or_else(|_| String::from("{}"));
+    s.push('\n');
+    s
+}
+
+#[allow(clippy::too_many_arguments)]
+fn row(
+    csv: &mut String,
+    t: f64,
+    phase: &str,
+    role: &str,
+    id: usize,
+    r: Vec3,
+    v: Vec3,
+    u: Vec3,
+    q: Option<Quat>,
+) {
+    // Writing into a String cannot fail.
+    let _ = write!(
+        csv,
+        "{t:.2},{phase},{role},{id},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
+        r.x, r.y, r.z, v.x, v.y, v.z, u.x, u.y, u.z
+    );
+    let _ = match q {
+        Some(q) => writeln!(csv, ",{:.6},{:.6},{:.6},{:.6}", q.w, q.x, q.y, q.z),
+        None => writeln!(csv, ",,,,"),
+    };
+}
+
+/// `summary.json`.
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    scenario_name: &'a str,
+    seed: u64,
+    n_defenders: usize,
+    n_attackers: usize,
+    outcome: &'static str,
+    flags: Vec<&'static str>,
+    phase_times: &'a PhaseTimes,
+    min_attacker_distance_to_p_m: f64,
+    max_attached_edge_m: f64,
+    max_edge_limit_m: f64,
+    rho_sn_m: f64,
+    k_pl: f64,
+    closing_tolerance_m: f64,
+    min_defenders: usize,
+    min_defender_separation_m: f64,
+    net_contacts: u64,
+    edge_violations: u64,
+    attackers_enclosed_at_closure: usize,
+    max_defender_input_mps2: f64,
+    max_attacker_input_mps2: f64,
+    max_defender_speed_mps: f64,
+    max_attacker_speed_mps: f64,
+    gathering: GatheringSummary,
+    steps: u64,
+    sim_time_s: f64,
+    wall_time_s: f64,
+    scenario: &'a crate::scenario::ScenarioConfig,
+}
+
+/// The gathering plan's headline numbers.
+#[derive(Debug, Serialize)]
+struct GatheringSummary {
+    centre_m: [f64; 3],
+    gamma_m: f64,
+    latest_arrival_s: f64,
+    attackers_arrival_s: f64,
+    lead_s: f64,
+}
+
+fn summary<'a>(
+    mission: &'a Mission,
+    outcome: Outcome,
+    wall_time_s: f64,
+    phase_times: &'a PhaseTimes,
+) -> Summary<'a> {
+    let w = &mission.world;
+    let m = &w.metrics;
+    let s = &mission.scenario;
+    let plan = &mission.derived.plan;
+    let mut flags = Vec::new();
+    if mission.derived.gathering_infeasible {
+        flags.push("gathering_infeasible");
+    }
+    Summary {
+        scenario_name: &s.config.name,
+        seed: s.config.seed,
+        n_defenders: s.n_defenders(),
+        n_attackers: s.n_attackers(),
+        outcome: outcome.as_str(),
+        flags,
+        phase_times,
+        min_attacker_distance_to_p_m: m.min_attacker_distance_to_p_m,
+        max_attached_edge_m: m.max_attached_edge_m,
+        max_edge_limit_m: s.config.stringnet.max_edge_m,
+        rho_sn_m: s.rho_sn_m,
+        k_pl: mission.derived.formations.k_pl,
+        closing_tolerance_m: mission.derived.closing_tolerance_m,
+        min_defenders: s.min_defenders,
+        min_defender_separation_m: m.min_defender_separation_m,
+        net_contacts: m.net_contacts,
+        edge_violations: m.edge_violations,
+        attackers_enclosed_at_closure: w.enclosed_at_closure.iter().filter(|e| **e).count(),
+        max_defender_input_mps2: m.max_defender_input_mps2,
+        max_attacker_input_mps2: m.max_attacker_input_mps2,
+        max_defender_speed_mps: m.max_defender_speed_mps,
+        max_attacker_speed_mps: m.max_attacker_speed_mps,
+        gathering: GatheringSummary {
+            centre_m: plan.centre_m.to_array(),
+            gamma_m: plan.gamma_m,
+            latest_arrival_s: plan.latest_arrival_s,
+            attackers_arrival_s: plan.attackers_arrival_s,
+            lead_s: plan.lead_s,
+        },
+        steps: w.steps,
+        sim_time_s: w.t_s,
+        wall_time_s,
+        scenario: &s.config,
+    }
+}

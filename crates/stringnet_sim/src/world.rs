@@ -1,1 +1,93 @@
-//! (module under construction: see ARCHITECTURE.md)
+//! The one world that holds every piece of mutable simulation state (rapier's `PhysicsWorld`
+//! habit): agents, the virtual formation body, the phase, the attached net and the run's metrics.
+//! Scratch buffers live in the mission's pipeline, not here; serialising a `World` is a snapshot.
+
+use crate::agent::AgentState;
+use crate::phases::Phase;
+use stringnet_math::Vec3;
+use stringnet_math::mesh::NetTopology;
+
+/// Which net, if any, the defenders have attached.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NetState {
+    /// No net yet (gathering).
+    None,
+    /// The open net of the plane / hemisphere (seeking, enclosing).
+    Open,
+    /// The closed spherical net (herding).
+    Closed,
+}
+
+/// The attached net: its state and topology by defender id.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AttachedNet {
+    /// none, open or closed.
+    pub state: NetState,
+    /// Edges and faces by defender id (empty for `NetState::None`).
+    pub topology: NetTopology,
+}
+
+/// Running extremes and counters of a run (what `summary.json` reports).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Metrics {
+    /// Smallest distance [m] of any attacker from the centre of `P`, minus ρ_p (distance to `P`'s surface).
+    pub min_attacker_distance_to_p_m: f64,
+    /// Longest attached edge [m] seen.
+    pub max_attached_edge_m: f64,
+    /// Smallest distance [m] between two defenders' centres seen.
+    pub min_defender_separation_m: f64,
+    /// Attacker–net contacts resolved.
+    pub net_contacts: u64,
+    /// Largest defender input norm [m/s²] commanded.
+    pub max_defender_input_mps2: f64,
+    /// Largest attacker input norm [m/s²] commanded.
+    pub max_attacker_input_mps2: f64,
+    /// Largest defender speed [m/s].
+    pub max_defender_speed_mps: f64,
+    /// Largest attacker speed [m/s].
+    pub max_attacker_speed_mps: f64,
+    /// Condition 1 violations started (an edge longer than R̄_sb while attached).
+    pub edge_violations: u64,
+}
+
+impl Default for Metrics {
+    fn default() -> Self {
+        Self {
+            min_attacker_distance_to_p_m: f64::INFINITY,
+            max_attached_edge_m: 0.0,
+            min_defender_separation_m: f64::INFINITY,
+            net_contacts: 0,
+            max_defender_input_mps2: 0.0,
+            max_attacker_input_mps2: 0.0,
+            max_defender_speed_mps: 0.0,
+            max_attacker_speed_mps: 0.0,
+            edge_violations: 0,
+        }
+    }
+}
+
+/// All mutable state of a run.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// Simulated time [s].
+    pub t_s: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Defenders' states [world], indexed by defender id.
+    pub defenders: Vec<AgentState>,
+    /// Attackers' states [world], indexed by attacker id (0 is the leader).
+    pub attackers: Vec<AgentState>,
+    /// Last commanded defender inputs [m/s²; world].
+    pub defender_inputs_mps2: Vec<Vec3>,
+    /// Last commanded attacker inputs [m/s²; world].
+    pub attacker_inputs_mps2: Vec<Vec3>,
+    /// The phase and its state (plan, virtual body, enclosing centre, herding agent).
+    pub phase: Phase,
+    /// The attached net.
+    pub net: AttachedNet,
+    /// Which attackers were inside the closed net when it closed (empty before closure).
+    pub enclosed_at_closure: Vec<bool>,
+    /// Running metrics.
+    pub metrics: Metrics,
+}

@@ -8,6 +8,7 @@
 
 pub mod line_chart;
 pub mod net3d;
+pub mod snapshots;
 
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;

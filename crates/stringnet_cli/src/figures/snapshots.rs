@@ -1,0 +1,141 @@
+//! `snapshots.png` of a run: four 3D panels like the paper's Fig. 7 — the end of gathering (the
+//! planar net), the end of seeking, the moment the net closes, and the end of herding — with the
+//! agents' paths so far, the attached net, `P` and `S`.
+
+use super::net3d::{Camera, FaceStyle, Framing, Scene3d, draw_scene};
+use super::render_png;
+use anyhow::Result;
+use plotters::prelude::*;
+use std::path::Path;
+use stringnet_math::Vec3;
+use stringnet_sim::mission::{Event, Mission, StepReport};
+use stringnet_sim::phases::PhaseName;
+
+/// Paths are sampled every this many simulated seconds.
+const PATH_SAMPLE_S: f64 = 1.0;
+
+/// The state drawn in one panel.
+#[derive(Debug, Clone)]
+struct Panel {
+    title: String,
+    defenders_m: Vec<Vec3>,
+    attackers_m: Vec<Vec3>,
+    edges: Vec<[usize; 2]>,
+    faces: Vec<[usize; 3]>,
+    path_len: usize,
+}
+
+/// Collects paths and the four panel states while a mission runs.
+#[derive(Debug, Clone)]
+pub struct SnapshotCollector {
+    attacker_paths: Vec<Vec<Vec3>>,
+    defender_paths: Vec<Vec<Vec3>>,
+    next_sample_s: f64,
+    panels: Vec<Panel>,
+}
+
+impl SnapshotCollector {
+    /// Starts collecting at the mission's initial state.
+    pub fn new(mission: &Mission) -> Self {
+        let mut c = Self {
+            attacker_paths: vec![Vec::new(); mission.world.attackers.len()],
+            defender_paths: vec![Vec::new(); mission.world.defenders.len()],
+            next_sample_s: 0.0,
+            panels: Vec::new(),
+        };
+        c.sample(mission);
+        c
+    }
+
+    fn sample(&mut self, mission: &Mission) {
+        let w = &mission.world;
+        for (path, a) in self.attacker_paths.iter_mut().zip(&w.attackers) {
+            path.push(a.position_m);
+        }
+        for (path, d) in self.defender_paths.iter_mut().zip(&w.defenders) {
+            path.push(d.position_m);
+        }
+        self.next_sample_s = w.t_s + PATH_SAMPLE_S;
+    }
+
+    fn capture(&mut self, mission: &Mission, title: String) {
+        self.sample(mission);
+        let w = &mission.world;
+        self.panels.push(Panel {
+            title,
+            defenders_m: w.defenders.iter().map(|d| d.position_m).collect(),
+            attackers_m: w.attackers.iter().map(|a| a.position_m).collect(),
+            edges: w.net.topology.edges.clone(),
+            faces: w.net.topology.faces.clone(),
+            path_len: self.attacker_paths.first().map_or(0, Vec::len),
+        });
+    }
+
+    /// Observes one step.
+    pub fn observe(&mut self, mission: &Mission, report: &StepReport) {
+        let t = mission.world.t_s;
+        for e in &report.events {
+            match e {
+                Event::PhaseChanged { to: PhaseName::Seeking, .. } => {
+                    self.capture(mission, format!("Gathering: planar StringNet (t = {t:.0} s)"));
+                }
+                Event::PhaseChanged { to: PhaseName::Enclosing, .. } => {
+                    self.capture(mission, format!("Seeking (t = {t:.0} s)"));
+                }
+                Event::PhaseChanged { to: PhaseName::Herding, .. } => {
+                    self.capture(mission, format!("Enclosing: closed StringNet (t = {t:.0} s)"));
+                }
+                Event::Finished { outcome, .. } => {
+                    self.capture(mission, format!("End: {} (t = {t:.0} s)", outcome.as_str()));
+                }
+                _ => {}
+            }
+        }
+        if t >= self.next_sample_s {
+            self.sample(mission);
+        }
+    }
+
+    /// Draws the panels (2 × 2) into a PNG at `path`.
+    pub fn render(&self, mission: &Mission, path: &Path) -> Result<()> {
+        let cfg = &mission.scenario.config;
+        let p = Vec3::from_array(cfg.protected_area.centre_m);
+        let s = Vec3::from_array(cfg.safe_area.centre_m);
+        let (mut lo, mut hi) = (p.min(s), p.max(s));
+        for q in self.attacker_paths.iter().chain(&self.defender_paths).flatten() {
+            lo = lo.min(*q);
+            hi = hi.max(*q);
+        }
+        lo = lo.min(p - cfg.protected_area.radius_m).min(s - cfg.safe_area.radius_m);
+        hi = hi.max(p + cfg.protected_area.radius_m).max(s + cfg.safe_area.radius_m);
+        let framing =
+            Framing::Fixed { centre: 0.5 * (lo + hi), half_extent: 0.5 * (hi - lo).max_element() * 0.95 };
+        let camera = Camera::from_degrees(-58.0, 24.0);
+        render_png(path, (1600, 1300), |root| {
+            let cells = root.split_evenly((2, 2));
+            for (cell, panel) in cells.iter().zip(&self.panels) {
+                let mut scene = Scene3d::new();
+                scene.wire_sphere(p, cfg.protected_area.radius_m, (6, 5), RGBColor(110, 110, 110));
+                scene.label(p, "P", RGBColor(60, 60, 60));
+                scene.wire_sphere(s, cfg.safe_area.radius_m, (8, 7), RGBColor(40, 160, 60));
+                scene.label(s, "S", RGBColor(20, 120, 40));
+                for path in &self.defender_paths {
+                    scene.polyline(&path[..panel.path_len.min(path.len())], RGBColor(120, 150, 230), 1);
+                }
+                for path in &self.attacker_paths {
+                    scene.polyline(&path[..panel.path_len.min(path.len())], RGBColor(230, 120, 120), 1);
+                }
+                scene.faces(
+                    &panel.defenders_m,
+                    &panel.faces,
+                    FaceStyle { color: RGBColor(90, 130, 230), alpha: 0.25, shade: true },
+                );
+                scene.edges(&panel.defenders_m, &panel.edges, RGBColor(30, 60, 170), 1);
+                scene.points(&panel.defenders_m, RGBColor(20, 50, 200), 3);
+                scene.points(&panel.attackers_m, RGBColor(210, 30, 30), 3);
+                draw_scene(cell, &scene, &camera, framing, Some(&panel.title), true)?;
+            }
+            Ok(())
+        })
+    }
+}
