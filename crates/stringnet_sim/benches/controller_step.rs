@@ -37,10 +37,10 @@ fn reference(start: Vec3, t: f64) -> Reference {
 }
 
 fn bench(c: &mut Criterion) {
-    let limits = AgentLimits::new(21.0, 0.2).unwrap();
-    let dt = TimeStep::new(0.01).unwrap();
-    let tracker = FiniteTimeTracker::spec_default(&limits).unwrap();
-    let pd = EnclosingPd::spec_default(&limits).unwrap();
+    let limits = AgentLimits::new(21.0, 0.2).expect("limits");
+    let dt = TimeStep::new(0.01).expect("dt");
+    let tracker = FiniteTimeTracker::spec_default(&limits).expect("tracker");
+    let pd = EnclosingPd::spec_default(&limits).expect("pd");
     let avoid = AvoidanceParams::defender_default();
     let mut group = c.benchmark_group("controller_step_20_defenders");
     group.throughput(Throughput::Elements(N as u64));
