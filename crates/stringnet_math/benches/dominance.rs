@@ -67,6 +67,24 @@ fn bench_dominance(c: &mut Criterion) {
     g.bench_function("true_1k_directions_20_defenders_1_thread", |b| {
         b.iter(|| single.install(|| true_boundaries(black_box(&dirs_true), &defenders, &slots, &params)))
     });
+    // Attackers faster than the defenders' planning speed (15 vs 9.17 m/s): the best centre then
+    // leaves R = ρ_p in many directions and the branch and bound does real work.
+    let mut fast = *params.config();
+    fast.attacker_max_speed_mps = 15.0;
+    let fast = DominanceParams::new(&fast).expect("params");
+    let t = true_boundaries(&dirs_true, &defenders, &slots, &fast).expect("true");
+    println!(
+        "Dom, v̄_a = 15 m/s: {} bottleneck assignments per direction on average, {} of {} witnesses inside",
+        t.iter().map(|b| b.evaluations).sum::<usize>() as f64 / t.len() as f64,
+        t.iter().filter(|b| b.centre_m > 40.0).count(),
+        t.len()
+    );
+    g.bench_function("true_1k_directions_20_defenders_fast_attackers", |b| {
+        b.iter(|| true_boundaries(black_box(&dirs_true), &defenders, &slots, &fast))
+    });
+    g.bench_function("estimate_10k_directions_20_defenders_fast_attackers", |b| {
+        b.iter(|| estimated_boundaries(black_box(&dirs_est), &defenders, &fast))
+    });
     g.finish();
 }
 
