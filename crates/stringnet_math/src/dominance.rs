@@ -67,22 +67,22 @@ use std::collections::BinaryHeap;
 pub struct DominanceConfig {
     /// Exponent δ of the smooth max (paper's Proposition; ≥ 2, default 8).
     pub delta: f64,
-    /// Required lead ΔT_g of the defenders over the attackers [s] (default 16).
+    /// Required lead ΔT_g of the defenders over the attackers \[s\] (default 16).
     pub gathering_lead_s: f64,
-    /// Largest radius ρ̄_ac of the attackers' formation [m].
+    /// Largest radius ρ̄_ac of the attackers' formation \[m\].
     pub swarm_radius_m: f64,
-    /// Attackers' top speed v̄_a = sqrt(ū_a / C_D) [m/s].
+    /// Attackers' top speed v̄_a = sqrt(ū_a / C_D) \[m/s\].
     pub attacker_max_speed_mps: f64,
-    /// Defenders' planning input bound: ū_d times the planner's margin (default 0.8) [m/s²].
+    /// Defenders' planning input bound: ū_d times the planner's margin (default 0.8) \[m/s²\].
     pub defender_planning_accel_mps2: f64,
-    /// Quadratic drag coefficient C_D [1/m].
+    /// Quadratic drag coefficient C_D \[1/m\].
     pub drag_coeff: f64,
-    /// Radius ρ_p of the protected area [m]; gathering centres lie farther than this from `P`.
+    /// Radius ρ_p of the protected area \[m\]; gathering centres lie farther than this from `P`.
     pub protected_radius_m: f64,
-    /// Radius ρ_sn,p = k_pl ρ_sn of the planar gathering formation [m]; every plane slot must lie
+    /// Radius ρ_sn,p = k_pl ρ_sn of the planar gathering formation \[m\]; every plane slot must lie
     /// within it.
     pub plane_radius_m: f64,
-    /// Tolerance of the exact search for `r_true` [m] (default 0.1).
+    /// Tolerance of the exact search for `r_true` \[m\] (default 0.1).
     pub tolerance_m: f64,
 }
 
@@ -129,12 +129,12 @@ impl DominanceParams {
         &self.config
     }
 
-    /// `T(d)` with the planning input bound [s] (eq. 12).
+    /// `T(d)` with the planning input bound \[s\] (eq. 12).
     fn time_s(&self, distance_m: f64) -> f64 {
         rest_to_rest_time_s(distance_m, self.config.defender_planning_accel_mps2, self.config.drag_coeff)
     }
 
-    /// The part of `f` that does not depend on the defenders: `ρ̄_ac + v̄_a ΔT_g` [m].
+    /// The part of `f` that does not depend on the defenders: `ρ̄_ac + v̄_a ΔT_g` \[m\].
     fn offset_m(&self) -> f64 {
         self.config.swarm_radius_m + self.config.attacker_max_speed_mps * self.config.gathering_lead_s
     }
@@ -341,7 +341,7 @@ pub fn smooth_max_distance_derivatives(
     Ok(RayGeometry::new(u, defenders, delta).smooth_max_derivatives(centre_m))
 }
 
-/// `f(R) = ρ̄_ac + R + v̄_a (T̄_d(R) + ΔT_g)` [m] (eq. 15): the attackers' start distance along
+/// `f(R) = ρ̄_ac + R + v̄_a (T̄_d(R) + ΔT_g)` \[m\] (eq. 15): the attackers' start distance along
 /// `direction` at which a centre at distance `centre_m` from `P` gives the bound-based lead
 /// exactly `ΔT_g`. `T̄_d(R) = T(ϱ̃_δ(R) + ρ_sn,p)` (eq. 14).
 ///
@@ -376,12 +376,12 @@ fn f_on_ray(ray: &RayGeometry, params: &DominanceParams, centre_m: f64) -> f64 {
 /// The estimated boundary along one direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EstimatedBoundary {
-    /// `R̲_ac = min_{R > ρ_p} f(R)` [m] (eq. 16): attackers starting at least this far from `P`
+    /// `R̲_ac = min_{R > ρ_p} f(R)` \[m\] (eq. 16): attackers starting at least this far from `P`
     /// along the direction are in `Dom_est`.
     pub boundary_m: f64,
-    /// The minimising centre distance `R` [m] (`ρ_p` when the infimum is at the open end).
+    /// The minimising centre distance `R` \[m\] (`ρ_p` when the infimum is at the open end).
     pub centre_m: f64,
-    /// `R* = argmin ϱ̃_δ` [m], the point of Lemma 2.
+    /// `R* = argmin ϱ̃_δ` \[m\], the point of Lemma 2.
     pub smooth_max_minimiser_m: f64,
 }
 
@@ -409,7 +409,7 @@ pub fn estimated_boundary(
     Ok(estimate_on_ray(&RayGeometry::new(u, defenders, params.config.delta), params))
 }
 
-/// [`estimated_boundary`]'s `boundary_m` alone [m].
+/// [`estimated_boundary`]'s `boundary_m` alone \[m\].
 pub fn estimated_boundary_m(
     direction: Vec3,
     defenders: &[Vec3],
@@ -522,14 +522,14 @@ fn brent_minimise(f: impl Fn(f64) -> f64, a: f64, b: f64, rel_tol: f64) -> (f64,
 /// The exact boundary along one direction, with its certificate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrueBoundary {
-    /// The boundary reported [m]: `f_true` at a witness centre, so attackers starting this far out
+    /// The boundary reported \[m\]: `f_true` at a witness centre, so attackers starting this far out
     /// are in `Dom`; `r_true ≤ boundary_m ≤ lower_bound_m + tolerance_m` when `certified`.
     pub boundary_m: f64,
-    /// A certified lower bound on `r_true` [m]: no start distance below it is in `Dom`.
+    /// A certified lower bound on `r_true` \[m\]: no start distance below it is in `Dom`.
     pub lower_bound_m: f64,
-    /// The witness centre distance `R` from `P` [m].
+    /// The witness centre distance `R` from `P` \[m\].
     pub centre_m: f64,
-    /// The defenders' exact time `T_d` to the formation at the witness centre [s].
+    /// The defenders' exact time `T_d` to the formation at the witness centre \[s\].
     pub defenders_time_s: f64,
     /// Number of bottleneck assignments solved.
     pub evaluations: usize,
@@ -569,7 +569,7 @@ impl<'a> BottleneckOnRay<'a> {
         })
     }
 
-    /// `D(R)` [m]; `+∞` if no assignment exists (cannot happen with finite inputs).
+    /// `D(R)` \[m\]; `+∞` if no assignment exists (cannot happen with finite inputs).
     fn distance_m(&mut self, centre_m: f64) -> f64 {
         self.evaluations += 1;
         let centre = self.direction * centre_m;
@@ -646,7 +646,7 @@ pub fn true_boundary(
     Ok(search_on_ray(BottleneckOnRay::new(u, defenders, plane_slots_in_body)?, params))
 }
 
-/// [`true_boundary`]'s `boundary_m` alone [m].
+/// [`true_boundary`]'s `boundary_m` alone \[m\].
 pub fn true_boundary_m(
     direction: Vec3,
     defenders: &[Vec3],
@@ -795,7 +795,7 @@ pub fn fibonacci_directions(count: usize) -> Result<Vec<Vec3>, ParamError> {
         .collect())
 }
 
-/// `(theta, phi)` [rad] of a direction: polar angle from `+z` in `[0, π]` and azimuth
+/// `(theta, phi)` \[rad\] of a direction: polar angle from `+z` in `[0, π]` and azimuth
 /// `atan2(y, x)` in `(−π, π]`. `(0, 0)` for the zero vector.
 ///
 /// ```

@@ -49,7 +49,7 @@ pub struct Args {
     /// Exponent δ ≥ 2 of the smooth max in the estimate (larger is tighter).
     #[arg(long, default_value_t = 8.0, allow_negative_numbers = true)]
     pub delta: f64,
-    /// Tolerance [m] of the exact boundary's certified search, > 0.
+    /// Tolerance \[m\] of the exact boundary's certified search, > 0.
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub tolerance: f64,
     /// Print the full result as JSON instead of a table.
@@ -65,48 +65,48 @@ pub struct Args {
 pub struct Parameters {
     /// δ.
     pub delta: f64,
-    /// ΔT_g [s].
+    /// ΔT_g \[s\].
     pub gathering_lead_s: f64,
-    /// ρ̄_ac [m].
+    /// ρ̄_ac \[m\].
     pub swarm_radius_m: f64,
-    /// v̄_a [m/s].
+    /// v̄_a \[m/s\].
     pub attacker_max_speed_mps: f64,
-    /// ū_d [m/s²].
+    /// ū_d \[m/s²\].
     pub defender_max_accel_mps2: f64,
     /// The planner's margin on ū_d.
     pub planning_margin: f64,
-    /// C_D [1/m].
+    /// C_D \[1/m\].
     pub drag_coeff: f64,
-    /// Centre of `P` [m; world]; the analysis puts it at the origin.
+    /// Centre of `P` \[m; world\]; the analysis puts it at the origin.
     pub protected_centre_m: [f64; 3],
-    /// ρ_p [m].
+    /// ρ_p \[m\].
     pub protected_radius_m: f64,
-    /// ρ_sn [m].
+    /// ρ_sn \[m\].
     pub rho_sn_m: f64,
     /// k_pl of the planar formation.
     pub k_pl: f64,
-    /// ρ_sn,p = k_pl ρ_sn [m].
+    /// ρ_sn,p = k_pl ρ_sn \[m\].
     pub plane_radius_m: f64,
-    /// Tolerance of the exact search [m].
+    /// Tolerance of the exact search \[m\].
     pub tolerance_m: f64,
 }
 
 /// One direction.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Row {
-    /// Polar angle from +z [rad].
+    /// Polar angle from +z \[rad\].
     pub theta_rad: f64,
-    /// Azimuth atan2(y, x) [rad].
+    /// Azimuth atan2(y, x) \[rad\].
     pub phi_rad: f64,
-    /// `∂Dom_est`: the estimated boundary's distance from `P` [m] (eq. 16).
+    /// `∂Dom_est`: the estimated boundary's distance from `P` \[m\] (eq. 16).
     pub r_est_m: f64,
-    /// `∂Dom`: the exact boundary's distance from `P` [m] (attained by a witness centre).
+    /// `∂Dom`: the exact boundary's distance from `P` \[m\] (attained by a witness centre).
     pub r_true_m: f64,
-    /// Certified lower bound on the exact boundary [m].
+    /// Certified lower bound on the exact boundary \[m\].
     pub r_true_lower_m: f64,
-    /// Centre distance from `P` minimising the estimate's f(R) [m].
+    /// Centre distance from `P` minimising the estimate's f(R) \[m\].
     pub centre_est_m: f64,
-    /// Witness centre distance from `P` of the exact boundary [m].
+    /// Witness centre distance from `P` of the exact boundary \[m\].
     pub centre_true_m: f64,
     /// Whether the exact search reached its tolerance.
     pub certified: bool,
@@ -115,22 +115,22 @@ pub struct Row {
 /// One direction of a cross-section through `P`.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct SectionRow {
-    /// Angle in the section's plane from +x (toward +y or +z) [rad].
+    /// Angle in the section's plane from +x (toward +y or +z) \[rad\].
     pub angle_rad: f64,
-    /// `∂Dom_est` [m].
+    /// `∂Dom_est` \[m\].
     pub r_est_m: f64,
-    /// `∂Dom` [m].
+    /// `∂Dom` \[m\].
     pub r_true_m: f64,
 }
 
 /// Extremes over the directions, and the check of Theorem 3.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
-    /// Smallest and largest `∂Dom_est` [m].
+    /// Smallest and largest `∂Dom_est` \[m\].
     pub r_est_range_m: [f64; 2],
-    /// Smallest and largest `∂Dom` [m].
+    /// Smallest and largest `∂Dom` \[m\].
     pub r_true_range_m: [f64; 2],
-    /// Mean of `r_est − r_true` [m] (how conservative the estimate is).
+    /// Mean of `r_est − r_true` \[m\] (how conservative the estimate is).
     pub mean_gap_m: f64,
     /// Directions where `r_true > r_est + tolerance` (Theorem 3 broken); should be 0.
     pub theorem3_violations: usize,
@@ -161,7 +161,7 @@ pub struct Report {
     pub section_xy: Vec<SectionRow>,
     /// Cross-section through `P` in the x–z plane (direction `(cos a, 0, sin a)`).
     pub section_xz: Vec<SectionRow>,
-    /// Defenders' start positions relative to `P` [m].
+    /// Defenders' start positions relative to `P` \[m\].
     pub defenders_m: Vec<[f64; 3]>,
 }
 
@@ -377,6 +377,9 @@ pub fn csv(r: &Report) -> String {
     s
 }
 
+/// Which boundary distance of a row a surface shows.
+type RowRadius = fn(&Row) -> f64;
+
 const EST_COLOR: RGBColor = RGBColor(215, 60, 40);
 const TRUE_COLOR: RGBColor = RGBColor(40, 90, 200);
 const DEFENDER_COLOR: RGBColor = RGBColor(10, 20, 120);
@@ -419,7 +422,7 @@ pub fn draw_figure(path: &Path, r: &Report) -> Result<()> {
             .map_err(draw_error)?;
         let (top, bottom) = body.split_vertically(760);
         let panels = top.split_evenly((1, 2));
-        let surfaces: [(&str, RGBColor, fn(&Row) -> f64); 2] = [
+        let surfaces: [(&str, RGBColor, RowRadius); 2] = [
             ("estimate ∂Dom_est (eq. 16)", EST_COLOR, |row| row.r_est_m),
             ("exact ∂Dom (best assignment)", TRUE_COLOR, |row| row.r_true_m),
         ];
