@@ -1059,6 +1059,31 @@ mod tests {
         assert!(interior >= 2, "only {interior} searches left R = ρ_p");
     }
 
+    /// Eq. 16 for large and non-integer δ (the `powf` path) against a brute-force grid, and the
+    /// estimate tightens toward the exact boundary as δ grows (the smooth max decreases in δ).
+    #[test]
+    fn eq16_large_delta_matches_brute_force_and_tightens() {
+        let d = default_defenders();
+        for u in fibonacci_directions(8).unwrap() {
+            let mut previous = f64::INFINITY;
+            for delta in [2.0, 2.5, 8.0, 64.0, 65.5, 200.0, 1000.0] {
+                let mut c = config(50.0);
+                c.delta = delta;
+                let p = DominanceParams::new(&c).unwrap();
+                let e = estimated_boundary(u, &d, &p).unwrap();
+                let ray = RayGeometry::new(u, &d, delta);
+                let hi = f_on_ray(&ray, &p, 40.0) - p.offset_m();
+                let h = (hi - 40.0) / 20_000.0;
+                let grid_min = (0..=20_000)
+                    .map(|i| f_on_ray(&ray, &p, 40.0 + h * i as f64))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(e.boundary_m <= grid_min + 1e-9 && e.boundary_m >= grid_min - 3.0 * h, "δ = {delta}");
+                assert!(e.boundary_m <= previous + 1e-9, "δ = {delta}: {} > {previous}", e.boundary_m);
+                previous = e.boundary_m;
+            }
+        }
+    }
+
     /// The default layout seen from +x (the defenders' side) is dominated closer to P than from
     /// −x, for both regions (the paper's remark on Fig. 6).
     #[test]
