@@ -49,8 +49,11 @@ pub fn report_clap(e: &clap::Error) -> ExitCode {
             ExitCode::SUCCESS
         };
     }
+    // clap's message runs up to the first blank line (a missing argument's name is on the second
+    // line); join it into one line and drop the usage and help hints that follow.
     let rendered = e.render().to_string();
-    let first = rendered.lines().next().unwrap_or("error: invalid arguments");
-    eprintln!("{first}");
+    let message: Vec<&str> = rendered.lines().take_while(|l| !l.trim().is_empty()).map(str::trim).collect();
+    let line = if message.is_empty() { "error: invalid arguments".to_owned() } else { message.join(" ") };
+    eprintln!("{line}");
     ExitCode::from(2)
 }

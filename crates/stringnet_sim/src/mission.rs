@@ -769,21 +769,26 @@ impl Mission {
     fn check_condition_1(&mut self, events: &mut Vec<Event>) {
         let limit = self.scenario.config.stringnet.max_edge_m;
         let edges = &self.world.net.topology.edges;
-        self.scratch.edge_violating.resize(edges.len(), false);
-        let mut longest: f64 = 0.0;
+        let violating = &mut self.scratch.edge_violating;
+        violating.resize(edges.len(), false);
+        let mut longest_sq: f64 = 0.0;
         for (k, e) in edges.iter().enumerate() {
-            let length_m =
-                self.world.defenders[e[0]].position_m.distance(self.world.defenders[e[1]].position_m);
-            longest = longest.max(length_m);
-            let violating = length_m >= limit;
-            if violating && !self.scratch.edge_violating[k] {
+            let length_sq =
+                self.world.defenders[e[0]].position_m.distance_squared(self.world.defenders[e[1]].position_m);
+            longest_sq = longest_sq.max(length_sq);
+            let now = length_sq >= limit * limit;
+            if now && !violating[k] {
                 self.world.metrics.edge_violations += 1;
-                events.push(Event::EdgeViolation { t_s: self.world.t_s, edge: *e, length_m });
+                events.push(Event::EdgeViolation {
+                    t_s: self.world.t_s,
+                    edge: *e,
+                    length_m: length_sq.sqrt(),
+                });
             }
-            self.scratch.edge_violating[k] = violating;
+            violating[k] = now;
         }
         let m = &mut self.world.metrics;
-        m.max_attached_edge_m = m.max_attached_edge_m.max(longest);
+        m.max_attached_edge_m = m.max_attached_edge_m.max(longest_sq.sqrt());
     }
 }
 
@@ -838,13 +843,14 @@ impl Mission {
             m.max_defender_input_mps2 = m.max_defender_input_mps2.max(u.length());
         }
         let d = &self.world.defenders;
+        let mut closest_sq = m.min_defender_separation_m * m.min_defender_separation_m;
         for (j, a) in d.iter().enumerate() {
             m.max_defender_speed_mps = m.max_defender_speed_mps.max(a.velocity_mps.length());
             for b in &d[j + 1..] {
-                m.min_defender_separation_m =
-                    m.min_defender_separation_m.min(a.position_m.distance(b.position_m));
+                closest_sq = closest_sq.min(a.position_m.distance_squared(b.position_m));
             }
         }
+        m.min_defender_separation_m = closest_sq.sqrt();
     }
 
     /// The termination reason, if the run ends after this step.

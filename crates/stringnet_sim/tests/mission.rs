@@ -1,0 +1,205 @@
+//! Full runs of the bundled scenarios with the invariants of issue 5 checked at every step:
+//! input and speed bounds, Condition 1 on attached edges, no attacker through an attached face
+//! (judged in the face's moving frame), no attacker in `P`, defenders' separation, outcome, and
+//! byte-identical outputs for the same seed.
+
+use stringnet_math::Vec3;
+use stringnet_math::geometry::{point_crosses_moving_triangle, point_inside_closed_net};
+use stringnet_sim::mission::{Event, Mission, Outcome};
+use stringnet_sim::recorder::Recorder;
+use stringnet_sim::scenario::{BUNDLED, load_scenario};
+use stringnet_sim::world::NetState;
+
+/// Defender–defender safety distance [m]: the authors' `rhoD_safe` (digest §11.2).
+const DEFENDER_SAFETY_M: f64 = 4.02;
+
+/// `|v| < v̄` holds exactly in the dynamics; at full thrust for tens of seconds `tanh(λ0 t)` rounds
+/// to 1 and RK4 lands within a few ulps of v̄, so the check allows that rounding and no more.
+const SPEED_ROUNDING: f64 = 1.0 + 1e-12;
+
+/// What a run did, with every invariant violation found along the way.
+struct Checked {
+    outcome: Outcome,
+    violations: Vec<String>,
+    contacts: u64,
+    enclosed_at_closure: Vec<bool>,
+    in_safe_area_at_end: Vec<bool>,
+    gathering_infeasible: bool,
+}
+
+fn run_checked(name: &str) -> Checked {
+    let scenario = load_scenario(name).expect("bundled scenario");
+    let mut mission = Mission::new(scenario).expect("mission");
+    let cfg = mission.scenario.config.clone();
+    let (ud, ua) = (cfg.defenders.max_accel_mps2, cfg.attackers.max_accel_mps2);
+    let (vd, va) =
+        (mission.scenario.defender_limits.max_speed_mps(), mission.scenario.attacker_limits.max_speed_mps());
+    let p = Vec3::from_array(cfg.protected_area.centre_m);
+    let limit = cfg.stringnet.max_edge_m;
+    let mut violations = Vec::new();
+    let mut prev_attackers: Vec<Vec3> = mission.world.attackers.iter().map(|a| a.position_m).collect();
+    let mut prev_defenders: Vec<Vec3> = mission.world.defenders.iter().map(|d| d.position_m).collect();
+    let mut prev_net_state = NetState::None;
+    let outcome = mission.run(|m, report| {
+        let w = &m.world;
+        let t = w.t_s;
+        let mut fail = |what: String| {
+            if violations.len() < 20 {
+                violations.push(format!("t = {t:.2}: {what}"));
+            }
+        };
+        for (j, (d, u)) in w.defenders.iter().zip(&w.defender_inputs_mps2).enumerate() {
+            if u.length() > ud * (1.0 + 1e-12) {
+                fail(format!("defender {j} input {} > ū_d", u.length()));
+            }
+            if d.velocity_mps.length() > vd * SPEED_ROUNDING {
+                fail(format!("defender {j} speed {} ≥ v̄_d", d.velocity_mps.length()));
+            }
+        }
+        for (i, (a, u)) in w.attackers.iter().zip(&w.attacker_inputs_mps2).enumerate() {
+            if u.length() > ua * (1.0 + 1e-12) {
+                fail(format!("attacker {i} input {} > ū_a", u.length()));
+            }
+            if a.velocity_mps.length() > va * SPEED_ROUNDING {
+                fail(format!("attacker {i} speed {} ≥ v̄_a", a.velocity_mps.length()));
+            }
+            if a.position_m.distance(p) <= cfg.protected_area.radius_m {
+                fail(format!("attacker {i} inside P"));
+            }
+        }
+        for (j, a) in w.defenders.iter().enumerate() {
+            for (k, b) in w.defenders.iter().enumerate().skip(j + 1) {
+                if a.position_m.distance(b.position_m) < DEFENDER_SAFETY_M {
+                    fail(format!("defenders {j} and {k} closer than {DEFENDER_SAFETY_M} m"));
+                }
+            }
+        }
+        let corners: Vec<Vec3> = w.defenders.iter().map(|d| d.position_m).collect();
+        for e in &w.net.topology.edges {
+            let length = corners[e[0]].distance(corners[e[1]]);
+            if length >= limit {
+                fail(format!("attached edge {e:?} is {length:.2} m ≥ R̄_sb"));
+            }
+        }
+        // No attacker through an attached face over this step, in the face's moving frame
+        // (skipped on the step a net attaches: the net did not exist at the step's start).
+        if w.net.state != NetState::None && w.net.state == prev_net_state {
+            for (i, a) in w.attackers.iter().enumerate() {
+                for f in &w.net.topology.faces {
+                    let tri0 = f.map(|l| prev_defenders[l]);
+                    let tri1 = f.map(|l| corners[l]);
+                    if point_crosses_moving_triangle(prev_attackers[i], a.position_m, tri0, tri1).is_some() {
+                        fail(format!("attacker {i} crossed face {f:?}"));
+                    }
+                }
+            }
+        }
+        if w.net.state == NetState::Closed {
+            for (i, a) in w.attackers.iter().enumerate() {
+                let enclosed = w.enclosed_at_closure.get(i).copied().unwrap_or(false);
+                if enclosed && !point_inside_closed_net(a.position_m, &corners, &w.net.topology.faces) {
+                    fail(format!("enclosed attacker {i} outside the closed net"));
+                }
+            }
+        }
+        for e in &report.events {
+            if let Event::EdgeViolation { .. } | Event::Warning { .. } = e {
+                fail(format!("event {e:?}"));
+            }
+        }
+        prev_attackers = w.attackers.iter().map(|a| a.position_m).collect();
+        prev_defenders = corners;
+        prev_net_state = w.net.state;
+    });
+    let s = Vec3::from_array(cfg.safe_area.centre_m);
+    Checked {
+        outcome,
+        violations,
+        contacts: mission.world.metrics.net_contacts,
+        enclosed_at_closure: mission.world.enclosed_at_closure.clone(),
+        in_safe_area_at_end: mission
+            .world
+            .attackers
+            .iter()
+            .map(|a| a.position_m.distance(s) < cfg.safe_area.radius_m)
+            .collect(),
+        gathering_infeasible: mission.derived.gathering_infeasible,
+    }
+}
+
+fn assert_herded_cleanly(name: &str) -> Checked {
+    let c = run_checked(name);
+    assert!(c.violations.is_empty(), "{name}: invariants violated:\n{}", c.violations.join("\n"));
+    assert_eq!(c.outcome, Outcome::Herded, "{name}");
+    assert!(c.enclosed_at_closure.iter().all(|e| *e), "{name}: not all enclosed at closure");
+    assert!(c.in_safe_area_at_end.iter().all(|e| *e), "{name}: not all inside S at the end");
+    c
+}
+
+#[test]
+fn default_scenario_is_herded_with_every_invariant_held() {
+    let c = assert_herded_cleanly("default");
+    assert!(!c.gathering_infeasible);
+}
+
+#[test]
+fn straight_to_goal_attackers_press_on_the_net_but_never_pass_it() {
+    let c = assert_herded_cleanly("straight-to-goal");
+    assert!(c.contacts > 0, "non-risk-averse attackers must touch the net");
+}
+
+#[test]
+fn attackers_from_above_are_herded() {
+    assert_herded_cleanly("from-above");
+}
+
+#[test]
+fn attackers_from_below_are_herded() {
+    assert_herded_cleanly("from-below");
+}
+
+#[test]
+fn head_on_attackers_are_herded() {
+    assert_herded_cleanly("head-on");
+}
+
+#[test]
+fn close_start_is_flagged_infeasible_and_still_herded() {
+    let c = assert_herded_cleanly("close-start");
+    assert!(c.gathering_infeasible, "the close start must be flagged gathering_infeasible");
+}
+
+#[test]
+fn twelve_defenders_herd_four_attackers() {
+    assert_herded_cleanly("twelve-vs-four");
+}
+
+#[test]
+fn every_bundled_scenario_has_a_test() {
+    let tested = [
+        "default",
+        "straight-to-goal",
+        "from-above",
+        "from-below",
+        "head-on",
+        "close-start",
+        "twelve-vs-four",
+    ];
+    let bundled: Vec<&str> = BUNDLED.iter().map(|(n, _)| *n).collect();
+    assert_eq!(bundled, tested);
+}
+
+fn run_files(name: &str) -> stringnet_sim::recorder::RunFiles {
+    let mut mission = Mission::new(load_scenario(name).expect("bundled")).expect("mission");
+    let mut recorder = Recorder::new(&mission, true);
+    let outcome = mission.run(|m, r| recorder.observe(m, r));
+    recorder.finish(&mission, outcome, 0.0)
+}
+
+#[test]
+fn same_seed_gives_byte_identical_outputs() {
+    let a = run_files("straight-to-goal");
+    let b = run_files("straight-to-goal");
+    assert_eq!(a, b);
+    assert!(a.trajectory_csv.lines().count() > 1000);
+}
