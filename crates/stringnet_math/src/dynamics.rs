@@ -128,7 +128,8 @@ pub fn saturate(g: Vec3, limit: f64) -> Vec3 {
 #[inline]
 pub fn sig(x: Vec3, alpha: f64) -> Vec3 {
     let n = x.length();
-    if n < SNAP_SPEED_MPS { Vec3::ZERO } else { x * n.powf(alpha - 1.0) }
+    // exp(a ln n) costs ~100 instructions against ~125 for powf (glibc, callgrind).
+    if n < SNAP_SPEED_MPS { Vec3::ZERO } else { x * ((alpha - 1.0) * n.ln()).exp() }
 }
 
 /// Drag acceleration `−C_D |v| v` (m/s²) at velocity `velocity_mps`.

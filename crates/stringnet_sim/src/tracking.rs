@@ -273,7 +273,7 @@ impl FiniteTimeTracker {
         let (sig_v, sig_v_2ma2) = if v_norm < SNAP_SPEED_MPS {
             (Vec3::ZERO, Vec3::ZERO)
         } else {
-            let m = v_norm.powf(self.alpha2 - 1.0);
+            let m = ((self.alpha2 - 1.0) * v_norm.ln()).exp();
             (v_err * m, v_err / m)
         };
         let p = r_err + sig_v_2ma2 / (self.k0 * (2.0 - self.alpha2));
