@@ -539,3 +539,96 @@ fn default_seed() -> u64 {
 fn default_drag_coeff() -> f64 {
     0.2
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn default_text() -> &'static str {
+        BUNDLED[0].1
+    }
+
+    fn error_of(text: &str) -> String {
+        Scenario::from_toml("test.toml", text).expect_err("must be rejected").to_string()
+    }
+
+    #[test]
+    fn every_bundled_scenario_validates() {
+        for (name, text) in BUNDLED {
+            let s = Scenario::from_toml(name, text).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(s.config.name, *name);
+            assert!(s.n_defenders() >= s.min_defenders);
+        }
+    }
+
+    #[test]
+    fn default_scenario_resolves_the_spec_numbers() {
+        let s = Scenario::default_embedded().unwrap();
+        assert_eq!((s.n_defenders(), s.n_attackers()), (20, 6));
+        assert!((s.rho_sn_m - 73.5576).abs() < 1e-3);
+        assert_eq!(s.min_defenders, 12);
+        assert!((s.defender_limits.max_speed_mps() - 10.247).abs() < 1e-3);
+        assert!((s.attacker_limits.max_speed_mps() - 6.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn unknown_field_is_named_with_its_line() {
+        let text = default_text().replace("[time]\n", "[time]\nwarp_factor = 9\n");
+        let e = error_of(&text);
+        assert!(e.contains("warp_factor") && e.contains("line "), "{e}");
+        assert!(!e.contains('\n'));
+    }
+
+    #[test]
+    fn wrong_type_is_named() {
+        let text = default_text().replace("dt_s = 0.01", "dt_s = \"fast\"");
+        let e = error_of(&text);
+        assert!(e.contains("dt_s") || e.contains("line 7"), "{e}");
+    }
+
+    #[test]
+    fn attackers_not_slower_than_defenders_are_rejected() {
+        let text = default_text().replace("max_accel_mps2 = 7.2", "max_accel_mps2 = 21.0");
+        assert!(error_of(&text).contains("attackers.max_accel_mps2"));
+    }
+
+    #[test]
+    fn too_few_defenders_are_rejected() {
+        // Keep 8 of the 20 defenders: below the 12 that Algorithm 1 requires.
+        let start = default_text().find("[defenders]").unwrap();
+        let (head, tail) = default_text().split_at(start);
+        let mut kept = 0;
+        let tail: String = tail
+            .lines()
+            .filter(|l| {
+                if l.trim_start().starts_with("[") && l.contains(", 20.0]") {
+                    kept += 1;
+                    kept <= 8
+                } else {
+                    true
+                }
+            })
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let e = error_of(&format!("{head}{tail}"));
+        assert!(e.contains("defenders.positions_m") && e.contains("at least 12"), "{e}");
+    }
+
+    #[test]
+    fn negative_radius_and_nan_are_rejected_naming_the_field() {
+        let text = default_text().replace("radius_m = 40.0", "radius_m = -40.0");
+        assert!(error_of(&text).contains("protected_area.radius_m"));
+        let text = default_text().replace("max_edge_m = 84.6", "max_edge_m = nan");
+        assert!(error_of(&text).contains("stringnet.max_edge_m"));
+        let text = default_text().replace("[-450.0, 100.0, 150.0]", "[-450.0, nan, 150.0]");
+        assert!(error_of(&text).contains("attackers.positions_m[0]"));
+        let text = default_text().replace("tracking_error_m = 10.0", "tracking_error_m = -1.0");
+        assert!(error_of(&text).contains("stringnet.tracking_error_m"));
+    }
+
+    #[test]
+    fn missing_file_is_a_read_error() {
+        let e = load_scenario("/nonexistent/scenario.toml").unwrap_err().to_string();
+        assert!(e.contains("/nonexistent/scenario.toml") && e.contains("cannot read"), "{e}");
+    }
+}

@@ -1,0 +1,106 @@
+//! `stringnet run` end to end: the files it writes, determinism across runs, and bad scenarios
+//! (one line naming the field, exit status 2, nothing written).
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn stringnet(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_stringnet")).args(args).output().expect("the binary runs")
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("stringnet-run-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn run_writes_every_output_and_is_deterministic() {
+    let (a, b) = (tmp("a"), tmp("b"));
+    for dir in [&a, &b] {
+        let out = stringnet(&["run", "twelve-vs-four", "--out", dir.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains("herded") && stdout.contains("wrote"), "{stdout}");
+    }
+    for f in ["summary.json", "trajectory.csv", "net.json", "events.json", "snapshots.png"] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+    for f in ["trajectory.csv", "net.json", "events.json"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
+    }
+    let strip_wall = |p: &Path| -> String {
+        std::fs::read_to_string(p).unwrap().lines().filter(|l| !l.contains("\"wall_time_s\"")).collect()
+    };
+    assert_eq!(strip_wall(&a.join("summary.json")), strip_wall(&b.join("summary.json")));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["outcome"], "herded");
+    assert_eq!(summary["n_defenders"], 12);
+    for key in [
+        "phase_times",
+        "min_attacker_distance_to_p_m",
+        "max_attached_edge_m",
+        "max_edge_limit_m",
+        "rho_sn_m",
+        "min_defenders",
+        "min_defender_separation_m",
+        "net_contacts",
+        "steps",
+        "sim_time_s",
+        "wall_time_s",
+        "scenario",
+        "flags",
+    ] {
+        assert!(!summary[key].is_null(), "summary.json lacks {key}");
+    }
+    let header = std::fs::read_to_string(a.join("trajectory.csv")).unwrap();
+    assert!(header.starts_with("t,phase,role,id,x,y,z,vx,vy,vz,ux,uy,uz,qw,qx,qy,qz\n"));
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
+fn assert_rejected(scenario_text: &str, field: &str) {
+    let dir = tmp(&format!("bad-{}", field.replace('.', "_")));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("bad.toml");
+    std::fs::write(&file, scenario_text).unwrap();
+    let out_dir = dir.join("out");
+    let out = stringnet(&["run", file.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
+    assert!(stderr.contains(field), "{stderr} should name {field}");
+    assert!(!out_dir.exists(), "nothing may be written");
+    let leftovers: Vec<_> =
+        std::fs::read_dir(&dir).unwrap().filter_map(Result::ok).map(|e| e.file_name()).collect();
+    assert_eq!(leftovers.len(), 1, "only the scenario file remains: {leftovers:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn default_text() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/default.toml")).unwrap()
+}
+
+#[test]
+fn bad_scenarios_are_one_line_errors_with_status_2_and_nothing_written() {
+    let d = default_text();
+    assert_rejected(&d.replace("[time]\n", "[time]\nwarp = 1\n"), "warp");
+    assert_rejected(&d.replace("dt_s = 0.01", "dt_s = \"x\""), "line 7");
+    assert_rejected(&d.replace("max_accel_mps2 = 7.2", "max_accel_mps2 = 30.0"), "attackers.max_accel_mps2");
+    assert_rejected(&d.replace("radius_m = 100.0", "radius_m = -1.0"), "safe_area.radius_m");
+    assert_rejected(&d.replace("drag_coeff = 0.2", "drag_coeff = nan"), "drag_coeff");
+}
+
+#[test]
+fn missing_scenario_file_or_name_is_status_2() {
+    let out = stringnet(&["run", "/nonexistent/x.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = stringnet(&["run", "no-such-scenario"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr.contains("bundled scenarios: default"), "{stderr}");
+    let out = stringnet(&["run", "--seed", "abc"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--seed"));
+}
