@@ -413,6 +413,141 @@ pub fn point_inside_closed_net(p: Vec3, vertices: &[Vec3], faces: &[[usize; 3]])
     winding_number(p, vertices, faces).is_some_and(|w| w.abs() > 0.5)
 }
 
+/// Broad phase for "which spheres can be within `r` of this point": a uniform grid over the
+/// spheres' centres (each sphere in exactly one cell, so a query never reports one twice), stored
+/// as a compressed cell → items table rebuilt in `O(n)` without reallocating once warm.
+///
+/// [`SphereGrid::for_each_near`] visits a superset of the spheres that intersect the query ball:
+/// every sphere whose centre lies in a cell touched by the ball grown by the largest sphere radius.
+/// Cost per query: the cells touched (≤ 27 when the grown radius is at most one cell) plus the
+/// items in them, independent of how many spheres are farther away.
+///
+/// ```
+/// use stringnet_math::{Vec3, geometry::SphereGrid};
+/// let spheres = [(Vec3::ZERO, 1.0), (Vec3::new(100.0, 0.0, 0.0), 1.0), (Vec3::new(3.0, 0.0, 0.0), 1.0)];
+/// let mut grid = SphereGrid::default();
+/// grid.rebuild(&spheres, 4.0);
+/// let mut near = Vec::new();
+/// grid.for_each_near(Vec3::new(1.0, 0.0, 0.0), 1.5, |i| near.push(i));
+/// near.sort();
+/// assert_eq!(near, vec![0, 2]);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct SphereGrid {
+    origin: Vec3,
+    cell_m: f64,
+    dims: [usize; 3],
+    max_radius_m: f64,
+    starts: Vec<u32>,
+    items: Vec<u32>,
+    cell_of: Vec<u32>,
+}
+
+/// Upper bound on grid cells per item (the cell size grows to respect it).
+const MAX_CELLS_PER_ITEM: f64 = 8.0;
+
+impl SphereGrid {
+    /// Rebuild over `spheres` (centre, radius; a negative radius marks an item to skip, non-finite
+    /// centres are skipped too) with cells of at least `cell_m` (grown if the grid would have more
+    /// than 8 cells per item or more than 2²⁰ cells).
+    pub fn rebuild(&mut self, spheres: &[(Vec3, f64)], cell_m: f64) {
+        self.items.clear();
+        self.starts.clear();
+        self.cell_of.clear();
+        self.max_radius_m = 0.0;
+        let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+        for (c, r) in spheres {
+            if *r >= 0.0 && c.is_finite() {
+                lo = lo.min(*c);
+                hi = hi.max(*c);
+                self.max_radius_m = self.max_radius_m.max(*r);
+            }
+        }
+        if lo.x > hi.x {
+            self.dims = [0; 3];
+            return;
+        }
+        let extent = hi - lo;
+        let n = spheres.len().max(1) as f64;
+        let mut cell =
+            if cell_m.is_finite() && cell_m > 0.0 { cell_m } else { extent.max_element().max(1.0) };
+        let cells_for = |cell: f64| ((extent / cell).floor() + Vec3::ONE).to_array().iter().product::<f64>();
+        while cells_for(cell) > (MAX_CELLS_PER_ITEM * n).min(1_048_576.0) {
+            cell *= 1.5;
+        }
+        self.origin = lo;
+        self.cell_m = cell;
+        let d = (extent / cell).floor() + Vec3::ONE;
+        self.dims = [d.x as usize, d.y as usize, d.z as usize];
+        let total = self.dims.iter().product::<usize>();
+        self.starts.resize(total + 1, 0);
+        for (c, r) in spheres {
+            let cell_index = if *r >= 0.0 && c.is_finite() { self.cell_index(*c) } else { u32::MAX };
+            self.cell_of.push(cell_index);
+            if cell_index != u32::MAX {
+                self.starts[cell_index as usize + 1] += 1;
+            }
+        }
+        for k in 0..total {
+            self.starts[k + 1] += self.starts[k];
+        }
+        self.items.resize(self.starts[total] as usize, 0);
+        let mut fill = self.starts.clone();
+        for (i, cell_index) in self.cell_of.iter().enumerate() {
+            if *cell_index != u32::MAX {
+                let slot = &mut fill[*cell_index as usize];
+                self.items[*slot as usize] = i as u32;
+                *slot += 1;
+            }
+        }
+    }
+
+    fn cell_coords(&self, p: Vec3) -> [i64; 3] {
+        let q = ((p - self.origin) / self.cell_m).floor();
+        [q.x as i64, q.y as i64, q.z as i64]
+    }
+
+    fn cell_index(&self, p: Vec3) -> u32 {
+        let [x, y, z] = self.cell_coords(p);
+        let clamp = |v: i64, n: usize| v.clamp(0, n as i64 - 1) as usize;
+        let (x, y, z) = (clamp(x, self.dims[0]), clamp(y, self.dims[1]), clamp(z, self.dims[2]));
+        ((z * self.dims[1] + y) * self.dims[0] + x) as u32
+    }
+
+    /// The largest sphere radius of the last rebuild, m.
+    pub fn max_radius_m(&self) -> f64 {
+        self.max_radius_m
+    }
+
+    /// Call `f(i)` for every sphere `i` that may intersect the ball of radius `radius_m` around `p`
+    /// (a superset; each candidate once).
+    pub fn for_each_near(&self, p: Vec3, radius_m: f64, mut f: impl FnMut(usize)) {
+        if self.dims[0] == 0 || !p.is_finite() {
+            return;
+        }
+        let reach = Vec3::splat(radius_m.max(0.0) + self.max_radius_m);
+        let lo = self.cell_coords(p - reach);
+        let hi = self.cell_coords(p + reach);
+        let range = |k: usize| {
+            let n = self.dims[k] as i64;
+            (lo[k].max(0), hi[k].min(n - 1))
+        };
+        let ((x0, x1), (y0, y1), (z0, z1)) = (range(0), range(1), range(2));
+        for z in z0..=z1 {
+            for y in y0..=y1 {
+                let row = (z as usize * self.dims[1] + y as usize) * self.dims[0];
+                if x0 > x1 {
+                    continue;
+                }
+                let (a, b) = (self.starts[row + x0 as usize], self.starts[row + x1 as usize + 1]);
+                for item in &self.items[a as usize..b as usize] {
+                    f(*item as usize);
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -503,9 +638,14 @@ mod tests {
 
         #[test]
         fn point_inside_closed_net_matches_parry_star_shaped(dirs in prop::collection::vec(unit_vec(), 8..40), radii in prop::collection::vec(0.6..1.4f64, 40), p in vec3(1.5)) {
-            // Radially scaled hull of unit directions: closed, oriented, generally non-convex.
+            // Radially scaled hull of unit directions: closed, oriented, generally non-convex. It is
+            // a valid (star-shaped) surface only when the origin is strictly inside the hull.
             let (v, f) = hull(&dirs);
             prop_assume!(f.len() >= 4);
+            prop_assume!(f.iter().all(|[i, j, k]| {
+                let n = (v[*j] - v[*i]).cross(v[*k] - v[*i]);
+                n.length() > 1e-6 && n.normalize().dot(v[*i]) > 0.05
+            }));
             let v: Vec<Vec3> = v.iter().zip(&radii).map(|(x, r)| *x * 70.0 * *r).collect();
             let p = p * 70.0;
             let idx: Vec<[u32; 3]> = f.iter().map(|t| t.map(|i| i as u32)).collect();
@@ -577,6 +717,28 @@ mod tests {
                 let m = point_crosses_moving_triangle(p0, p1, t0, t1);
                 prop_assert!(m.is_some(), "sampling found a crossing at {t_sample}");
                 prop_assert!(m.unwrap().t <= t_sample + 1e-9);
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn sphere_grid_reports_every_sphere_within_reach(
+            spheres in prop::collection::vec((vec3(200.0), 0.0..30.0f64), 0..300),
+            queries in prop::collection::vec((vec3(250.0), 0.0..80.0f64), 1..20),
+            cell in 1.0..120.0f64,
+        ) {
+            let mut grid = SphereGrid::default();
+            grid.rebuild(&spheres, cell);
+            for (p, r) in queries {
+                let mut seen = vec![0u32; spheres.len()];
+                grid.for_each_near(p, r, |i| seen[i] += 1);
+                for (i, (c, rad)) in spheres.iter().enumerate() {
+                    prop_assert!(seen[i] <= 1, "reported twice");
+                    if c.distance(p) <= r + rad {
+                        prop_assert_eq!(seen[i], 1, "missed sphere {} at {}", i, c);
+                    }
+                }
             }
         }
     }

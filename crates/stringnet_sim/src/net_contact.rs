@@ -21,8 +21,11 @@
 //! corner of a face (closed triangle). A string edge that borders no face is not a barrier for a
 //! point attacker (it is crossed only on a set of measure zero).
 //!
-//! Culling: a bounding sphere per face (its six corner positions over the step) and per attacker
-//! path (the segment `p0 p1`), and one for the whole net; only overlapping pairs are tested.
+//! Culling: a bounding sphere per face (its six corner positions over the step), per attacker path
+//! (the segment `p0 p1`) and for the whole net, a uniform grid over the face spheres
+//! (`SphereGrid`), and a plane test (a face farther from the path's start than the step's
+//! largest motion cannot be reached); only the remaining pairs solve the cubic. The cost per
+//! attacker does not grow with faces out of reach.
 //!
 //! # References
 //! - Zhang, Chipade, Panagou, ACC 2021, Definition 1 (the StringNet as a physical barrier).
@@ -30,7 +33,9 @@
 //!   garments*, Graphics Interface 1997 (continuous point–triangle collision).
 
 use stringnet_math::Vec3;
-use stringnet_math::geometry::{MovingCrossing, closest_point_on_triangle, point_crosses_moving_triangle};
+use stringnet_math::geometry::{
+    MovingCrossing, SphereGrid, closest_point_on_triangle, point_crosses_moving_triangle,
+};
 use stringnet_math::param::{ParamError, positive};
 
 /// How many times one attacker's corrected motion is re-tested within a step.
@@ -108,14 +113,22 @@ impl Default for NetContactParams {
 #[derive(Debug, Clone, Default)]
 pub struct NetContactResolver {
     params: NetContactParams,
-    face_spheres: Vec<(Vec3, f64)>,
+    faces: Vec<FaceCache>,
+    spheres: Vec<(Vec3, f64)>,
+    grid: SphereGrid,
     steps_since_contact: Vec<u32>,
 }
 
 impl NetContactResolver {
     /// A resolver with the given parameters.
     pub fn new(params: NetContactParams) -> Self {
-        Self { params, face_spheres: Vec::new(), steps_since_contact: Vec::new() }
+        Self {
+            params,
+            faces: Vec::new(),
+            spheres: Vec::new(),
+            grid: SphereGrid::default(),
+            steps_since_contact: Vec::new(),
+        }
     }
 
     /// Resolve the contacts of one step. `attackers_before_m` are the attackers' positions at the
@@ -135,7 +148,7 @@ impl NetContactResolver {
             self.steps_since_contact = vec![u32::MAX; n_att];
         }
         let mut summary = ContactSummary::default();
-        let net_sphere = self.build_face_spheres(net);
+        let net_sphere = self.build_face_cache(net);
         for (i, p0) in attackers_before_m.iter().enumerate().take(n_att) {
             let hits_before = summary.contacts;
             self.resolve_one(net, net_sphere, i, *p0, positions_m, velocities_mps, events, &mut summary);
@@ -145,14 +158,14 @@ impl NetContactResolver {
         summary
     }
 
-    /// Bounding spheres of every face over the step (invalid faces get radius −1) and of the
-    /// whole net.
-    fn build_face_spheres(&mut self, net: &NetStep<'_>) -> Option<(Vec3, f64)> {
-        self.face_spheres.clear();
+    /// Bounds of every face over the step (invalid faces get radius −1) and the bounding sphere
+    /// of the whole net.
+    fn build_face_cache(&mut self, net: &NetStep<'_>) -> Option<(Vec3, f64)> {
+        self.faces.clear();
         let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
         for face in net.faces {
             let Some((tri0, tri1)) = face_corners(net, *face) else {
-                self.face_spheres.push((Vec3::ZERO, -1.0));
+                self.faces.push(FaceCache::INVALID);
                 continue;
             };
             let centre = (tri0[0] + tri0[1] + tri0[2] + tri1[0] + tri1[1] + tri1[2]) / 6.0;
@@ -161,8 +174,20 @@ impl NetContactResolver {
                 lo = lo.min(*v);
                 hi = hi.max(*v);
             }
-            self.face_spheres.push((centre, radius));
+            let normal = (tri0[1] - tri0[0]).cross(tri0[2] - tri0[0]).normalize_or_zero();
+            let max_disp = (0..3).map(|k| tri0[k].distance(tri1[k])).fold(0.0, f64::max);
+            self.faces.push(FaceCache {
+                centre,
+                radius,
+                normal,
+                plane_offset: normal.dot(tri0[0]),
+                max_disp,
+            });
         }
+        self.spheres.clear();
+        self.spheres.extend(self.faces.iter().map(|f| (f.centre, f.radius)));
+        let max_radius = self.spheres.iter().map(|s| s.1).fold(0.0, f64::max);
+        self.grid.rebuild(&self.spheres, (2.0 * max_radius).max(1.0));
         (lo.x <= hi.x).then(|| (0.5 * (lo + hi), 0.5 * (hi - lo).length()))
     }
 
@@ -237,19 +262,47 @@ impl NetContactResolver {
         seg_r: f64,
     ) -> Option<(usize, MovingCrossing)> {
         let mut best: Option<(usize, MovingCrossing)> = None;
-        for (f, (c, r)) in self.face_spheres.iter().enumerate() {
-            if *r < 0.0 || seg_c.distance_squared(*c) > (seg_r + r) * (seg_r + r) {
-                continue;
+        let travel = p0.distance(p1);
+        let margin = 1e-9 * (1.0 + p0.length());
+        self.grid.for_each_near(seg_c, seg_r, |f| {
+            let fc = &self.faces[f];
+            if fc.radius < 0.0
+                || seg_c.distance_squared(fc.centre) > (seg_r + fc.radius) * (seg_r + fc.radius)
+            {
+                return;
             }
-            let Some((tri0, tri1)) = face_corners(net, net.faces[f]) else { continue };
+            // Every point of the face moves at most `max_disp` and the attacker `travel` over the
+            // step, so a start farther than their sum from the face's plane cannot reach it.
+            if (fc.normal.dot(p0) - fc.plane_offset).abs() > travel + fc.max_disp + margin {
+                return;
+            }
+            let Some((tri0, tri1)) = face_corners(net, net.faces[f]) else { return };
             if let Some(hit) = point_crosses_moving_triangle(p0, p1, tri0, tri1)
                 && best.is_none_or(|(_, b)| hit.t < b.t)
             {
                 best = Some((f, hit));
             }
-        }
+        });
         best
     }
+}
+
+/// Per-face bounds over one step: bounding sphere of the six corner positions, unit normal and
+/// plane offset at the start (`n̂ · x = plane_offset`; zero normal for a degenerate face), and the
+/// largest corner displacement.
+#[derive(Debug, Clone, Copy)]
+struct FaceCache {
+    centre: Vec3,
+    radius: f64,
+    normal: Vec3,
+    plane_offset: f64,
+    max_disp: f64,
+}
+
+impl FaceCache {
+    /// A face naming a corner out of range: never tested.
+    const INVALID: Self =
+        Self { centre: Vec3::ZERO, radius: -1.0, normal: Vec3::ZERO, plane_offset: 0.0, max_disp: 0.0 };
 }
 
 /// A face's corners at the start and at the end of the step; `None` if an index is out of range.

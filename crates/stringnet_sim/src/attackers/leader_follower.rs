@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::avoidance::{AvoidanceParams, PotentialShape, avoidance_accel};
 use stringnet_math::dynamics::{AgentLimits, drag_accel, saturate};
-use stringnet_math::geometry::closest_point_on_triangle;
+use stringnet_math::geometry::{SphereGrid, closest_point_on_triangle};
 use stringnet_math::param::{ParamError, non_negative, positive};
 
 use super::{AttackerPolicy, AttackerView};
@@ -245,6 +245,20 @@ impl LeaderFollowerParams {
     }
 }
 
+/// Distance bounds of one attached face: bounding sphere and plane `n̂ · x = plane_offset`.
+#[derive(Debug, Clone, Copy)]
+struct FaceBound {
+    centre: Vec3,
+    radius: f64,
+    normal: Vec3,
+    plane_offset: f64,
+}
+
+impl FaceBound {
+    /// A face naming a defender out of range: never considered.
+    const INVALID: Self = Self { centre: Vec3::ZERO, radius: -1.0, normal: Vec3::ZERO, plane_offset: 0.0 };
+}
+
 /// A neighbour link of the formation graph.
 #[derive(Debug, Clone)]
 struct Link {
@@ -261,7 +275,9 @@ pub struct LeaderFollower {
     offsets_m: Vec<Vec3>,
     links: Vec<Vec<Link>>,
     leader_accel_mps2: Vec3,
+    face_bounds: Vec<FaceBound>,
     face_spheres: Vec<(Vec3, f64)>,
+    face_grid: SphereGrid,
 }
 
 impl LeaderFollower {
@@ -302,7 +318,9 @@ impl LeaderFollower {
             offsets_m,
             links,
             leader_accel_mps2: Vec3::ZERO,
+            face_bounds: Vec::new(),
             face_spheres: Vec::new(),
+            face_grid: SphereGrid::default(),
         }
     }
 
@@ -325,13 +343,15 @@ impl LeaderFollower {
     /// Formation cohesion/separation and velocity consensus of attacker `i`.
     fn formation_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
+        // Links are sorted by `other` (built in index order): walk them with a cursor.
         let links = self.links.get(i).map_or(&[][..], Vec::as_slice);
+        let mut next = links.iter().peekable();
         let mut u = Vec3::ZERO;
         for (j, (rj, vj)) in view.positions_m.iter().zip(view.velocities_mps).enumerate() {
             if j == i {
                 continue;
             }
-            if let Some(link) = links.iter().find(|l| l.other == j) {
+            if let Some(link) = next.next_if(|l| l.other == j) {
                 u += avoidance_accel(ri, vi, *rj, *vj, &link.term);
                 u -= self.params.raw.formation_velocity_gain * (vi - *vj);
             } else {
@@ -354,16 +374,22 @@ impl LeaderFollower {
         u
     }
 
-    /// Bounding spheres (centroid, radius) of the attached faces; radius −1 for invalid faces.
-    fn build_face_spheres(&mut self, view: &AttackerView<'_>) {
-        self.face_spheres.clear();
+    /// Bounds of the attached faces (bounding sphere and plane); radius −1 for invalid faces.
+    fn build_face_bounds(&mut self, view: &AttackerView<'_>) {
+        self.face_bounds.clear();
         for face in view.net_faces {
-            let sphere = face_corners(view, *face).map_or((Vec3::ZERO, -1.0), |[a, b, c]| {
+            let bound = face_corners(view, *face).map_or(FaceBound::INVALID, |[a, b, c]| {
                 let centre = (a + b + c) / 3.0;
-                (centre, centre.distance(a).max(centre.distance(b)).max(centre.distance(c)))
+                let radius = centre.distance(a).max(centre.distance(b)).max(centre.distance(c));
+                let normal = (b - a).cross(c - a).normalize_or_zero();
+                FaceBound { centre, radius, normal, plane_offset: normal.dot(a) }
             });
-            self.face_spheres.push(sphere);
+            self.face_bounds.push(bound);
         }
+        self.face_spheres.clear();
+        self.face_spheres.extend(self.face_bounds.iter().map(|b| (b.centre, b.radius)));
+        let max_radius = self.face_spheres.iter().map(|s| s.1).fold(0.0, f64::max);
+        self.face_grid.rebuild(&self.face_spheres, (2.0 * max_radius).max(1.0));
     }
 
     /// Repulsion of attacker `i` from the nearest attached faces through their closest points.
@@ -374,15 +400,18 @@ impl LeaderFollower {
         // The k nearest (distance, β position, β velocity), sorted by distance.
         let mut best = [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED];
         let mut count = 0;
-        for (face, (centre, radius)) in view.net_faces.iter().zip(&self.face_spheres) {
-            if *radius < 0.0 || ri.distance(*centre) - radius >= range.min(best[k - 1].0) {
-                continue;
+        self.face_grid.for_each_near(ri, range, |f| {
+            let (face, fb) = (view.net_faces[f], &self.face_bounds[f]);
+            // Lower bounds of the distance to the face: its bounding sphere and its plane.
+            let bound = (ri.distance(fb.centre) - fb.radius).max((fb.normal.dot(ri) - fb.plane_offset).abs());
+            if fb.radius < 0.0 || bound >= range.min(best[k - 1].0) {
+                return;
             }
-            let Some([a, b, c]) = face_corners(view, *face) else { continue };
+            let Some([a, b, c]) = face_corners(view, face) else { return };
             let (x, w) = closest_point_on_triangle(ri, a, b, c);
             let d = ri.distance(x);
             if d >= range || d >= best[k - 1].0 {
-                continue;
+                return;
             }
             let v = |m: usize| view.defender_velocities_mps.get(m).copied().unwrap_or(Vec3::ZERO);
             let vx = w[0] * v(face[0]) + w[1] * v(face[1]) + w[2] * v(face[2]);
@@ -393,7 +422,7 @@ impl LeaderFollower {
             }
             best[slot] = (d, x, vx);
             count = (count + 1).min(k);
-        }
+        });
         best[..count]
             .iter()
             .fold(Vec3::ZERO, |acc, (_, x, vx)| acc + avoidance_accel(ri, vi, *x, *vx, &self.params.net))
@@ -412,7 +441,7 @@ impl AttackerPolicy for LeaderFollower {
         if n == 0 {
             return;
         }
-        self.build_face_spheres(view);
+        self.build_face_bounds(view);
         let (cd, u_max) = (self.limits.drag_coeff(), self.limits.max_accel_mps2());
         for (i, u_out) in out.iter_mut().enumerate().take(n) {
             let u = self.goal_term(view, i)
@@ -538,12 +567,12 @@ mod tests {
         let faces = [[3, 4, 5], [0, 1, 2]];
         // Isolate the net term: place the corners beyond the defender range is impossible here,
         // so compare against the defender term alone.
-        pol.build_face_spheres(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
+        pol.build_face_bounds(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
         let net = pol.net_term(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), 0);
         assert!(net.z > 0.0 && net.x.abs() < 1e-12 && net.y.abs() < 1e-12, "{net}");
         let p2 = LeaderFollowerParams { net_faces_considered: 2, ..LeaderFollowerParams::default() };
         let mut pol2 = LeaderFollower::new(&p2.check().unwrap(), limits(), &r);
-        pol2.build_face_spheres(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
+        pol2.build_face_bounds(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
         let both = pol2.net_term(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), 0);
         assert!(both.z < net.z && both.z > 0.0, "{both} vs {net}");
         pol.commands(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), &mut u);
