@@ -18,7 +18,7 @@
 //! - Wie, Weiss, Arapostathis, *Quaternion feedback regulator for spacecraft eigenaxis
 //!   rotations*, J. Guidance 12(3), 1989.
 
-use crate::dynamics::saturate;
+use crate::dynamics::{saturate, snap_tiny};
 use crate::{Quat, Vec3};
 
 /// Lines of sight shorter than this (m) leave the desired attitude at the current one.
@@ -129,7 +129,8 @@ pub fn desired_attitude_body_z_toward(world_from_body: Quat, position_m: Vec3, t
 }
 
 /// One RK4 step of `q̇ = ½ q ⊗ [ω; 0]`, `ω̇ = ω̇_cmd` over `dt_s` with `omega_dot_body_radps2` held
-/// constant (so `ω(t) = ω0 + t ω̇` exactly), then renormalised. Returns `(q, ω)` at the end.
+/// constant (so `ω(t) = ω0 + t ω̇` exactly), then renormalised. Returns `(q, ω)` at the end
+/// (tiny `ω` components snapped to zero, as in `dynamics::rk4_step`).
 ///
 /// ```
 /// use stringnet_math::{Quat, Vec3, attitude::{attitude_error_angle_rad, integrate_attitude_rk4}};
@@ -154,7 +155,7 @@ pub fn integrate_attitude_rk4(
     let k3 = quat_derivative(q0 + k2 * h, w_mid);
     let k4 = quat_derivative(q0 + k3 * dt_s, w_end);
     let q = q0 + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt_s / 6.0);
-    (q.normalize(), w_end)
+    (q.normalize(), snap_tiny(w_end))
 }
 
 #[cfg(test)]
