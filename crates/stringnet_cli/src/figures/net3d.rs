@@ -39,20 +39,28 @@ impl Camera {
     /// `(right, up, depth)` of `p`: screen coordinates in the scene's units and the distance
     /// toward the viewer (larger is nearer). `right × up = toward_viewer`.
     pub fn project(&self, p: Vec3) -> (f64, f64, f64) {
+        let (right, up) = self.screen_axes();
+        (p.dot(right), p.dot(up), p.dot(self.toward_viewer()))
+    }
+
+    /// The screen's right and up unit vectors in the world.
+    fn screen_axes(&self) -> (Vec3, Vec3) {
         let (sy, cy) = self.yaw_rad.sin_cos();
         let (sp, cp) = self.pitch_rad.sin_cos();
-        let right = Vec3::new(-sy, cy, 0.0);
-        let up = Vec3::new(-sp * cy, -sp * sy, cp);
-        (p.dot(right), p.dot(up), p.dot(self.toward_viewer()))
+        (Vec3::new(-sy, cy, 0.0), Vec3::new(-sp * cy, -sp * sy, cp))
+    }
+
+    /// A world point that projects to screen coordinates `(right, up)` (depth 0): the inverse of
+    /// [`Camera::project`] on the screen plane, e.g. to centre a [`Framing::Fixed`] view.
+    pub fn unproject(&self, right: f64, up: f64) -> Vec3 {
+        let (r, u) = self.screen_axes();
+        right * r + up * u
     }
 }
 
 /// What part of the scene the panel shows.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Framing {
-    /// Fit everything in the scene, with a small margin.
-    #[allow(dead_code, reason = "for the mission snapshots, which reuse this painter")]
-    Auto,
     /// A square view of half-width `half_extent` (scene units) around `centre` — use the same one
     /// in several panels to keep one scale.
     Fixed {
@@ -137,7 +145,6 @@ impl Scene3d {
 
     /// A wireframe sphere: `meridians` great circles through the poles (world `z`) and
     /// `parallels` circles of latitude, each drawn with 48 segments.
-    #[allow(dead_code, reason = "for the mission snapshots (spheres P and S)")]
     pub fn wire_sphere(
         &mut self,
         centre: Vec3,
@@ -176,15 +183,6 @@ impl Scene3d {
         self.points(&[to], color, 3);
         self.label(to, text, color)
     }
-
-    /// Every 3D point the scene touches (for framing).
-    fn extent_points(&self) -> impl Iterator<Item = Vec3> + '_ {
-        self.prims.iter().flat_map(|p| match p {
-            Prim::Point { p, .. } | Prim::Label { p, .. } => vec![*p],
-            Prim::Segment { a, b, .. } => vec![*a, *b],
-            Prim::Triangle { v, .. } => v.to_vec(),
-        })
-    }
 }
 
 /// Colour `c` scaled by `k` (shading) as an RGBA colour of opacity `alpha`.
@@ -212,20 +210,6 @@ pub fn draw_scene<DB: DrawingBackend>(
         Framing::Fixed { centre, half_extent } => {
             let (x, y, _) = camera.project(centre);
             ((x, y), half_extent.abs().max(f64::MIN_POSITIVE))
-        }
-        Framing::Auto => {
-            let (mut lo, mut hi) = ((f64::INFINITY, f64::INFINITY), (f64::NEG_INFINITY, f64::NEG_INFINITY));
-            for p in scene.extent_points() {
-                let (x, y, _) = camera.project(p);
-                lo = (lo.0.min(x), lo.1.min(y));
-                hi = (hi.0.max(x), hi.1.max(y));
-            }
-            if !lo.0.is_finite() {
-                ((0.0, 0.0), 1.0)
-            } else {
-                let half = 0.5 * (hi.0 - lo.0).max(hi.1 - lo.1) * 1.08;
-                (((lo.0 + hi.0) / 2.0, (lo.1 + hi.1) / 2.0), if half > 0.0 { half } else { 1.0 })
-            }
         }
     };
     let scale = 0.5 * f64::from(w.min(h)) / half;

@@ -101,17 +101,23 @@ impl SnapshotCollector {
         let cfg = &mission.scenario.config;
         let p = Vec3::from_array(cfg.protected_area.centre_m);
         let s = Vec3::from_array(cfg.safe_area.centre_m);
-        let (mut lo, mut hi) = (p.min(s), p.max(s));
-        for q in self.attacker_paths.iter().chain(&self.defender_paths).flatten() {
-            lo = lo.min(*q);
-            hi = hi.max(*q);
-        }
-        lo = lo.min(p - cfg.protected_area.radius_m).min(s - cfg.safe_area.radius_m);
-        hi = hi.max(p + cfg.protected_area.radius_m).max(s + cfg.safe_area.radius_m);
-        let framing =
-            Framing::Fixed { centre: 0.5 * (lo + hi), half_extent: 0.5 * (hi - lo).max_element() * 0.95 };
         let camera = Camera::from_degrees(-58.0, 24.0);
-        render_png(path, (1600, 1300), |root| {
+        // One scale for all panels: the projected box of every path and of both spheres.
+        let (mut lo, mut hi) = ((f64::INFINITY, f64::INFINITY), (f64::NEG_INFINITY, f64::NEG_INFINITY));
+        let mut grow = |q: Vec3, r: f64| {
+            let (x, y, _) = camera.project(q);
+            lo = (lo.0.min(x - r), lo.1.min(y - r));
+            hi = (hi.0.max(x + r), hi.1.max(y + r));
+        };
+        grow(p, cfg.protected_area.radius_m);
+        grow(s, cfg.safe_area.radius_m);
+        for q in self.attacker_paths.iter().chain(&self.defender_paths).flatten() {
+            grow(*q, 0.0);
+        }
+        let centre = camera.unproject(0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1));
+        let half_extent = 0.5 * (hi.0 - lo.0).max(hi.1 - lo.1) * 1.04;
+        let framing = Framing::Fixed { centre, half_extent };
+        render_png(path, (1400, 1300), |root| {
             let cells = root.split_evenly((2, 2));
             for (cell, panel) in cells.iter().zip(&self.panels) {
                 let mut scene = Scene3d::new();
