@@ -321,6 +321,7 @@ fn velocity_at(net: &NetStep<'_>, [j, k, l]: [usize; 3], w: [f64; 3]) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     fn square_net() -> (Vec<Vec3>, Vec<[usize; 3]>) {
         let v = vec![
@@ -421,6 +422,69 @@ mod tests {
         let s = r.resolve(&net, &before, &mut pos, &mut velo, &mut ev);
         assert_eq!(s.contacts, 2);
         assert!(pos.iter().all(|p| p.z > 0.0));
+    }
+
+    /// 20 quasi-uniform points on a sphere of radius 70 m.
+    fn sphere_net() -> (Vec<Vec3>, Vec<[usize; 3]>) {
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        let v: Vec<Vec3> = (0..20)
+            .map(|k| {
+                let z = 1.0 - 2.0 * (k as f64 + 0.5) / 20.0;
+                let r = (1.0 - z * z).sqrt();
+                70.0 * Vec3::new(r * (golden * k as f64).cos(), r * (golden * k as f64).sin(), z)
+            })
+            .collect();
+        let faces = stringnet_math::mesh::closed_net_from_hull(&v).unwrap().faces;
+        (v, faces)
+    }
+
+    fn small_vec(m: f64) -> impl Strategy<Value = Vec3> {
+        (-m..m, -m..m, -m..m).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Claim (SPEC "Attackers"): after resolution no attacker path crosses any attached face in
+        /// the face's moving frame, even when the net deforms (every corner moves independently)
+        /// and attackers hug the net; and attackers stay inside the closed net.
+        #[test]
+        fn resolved_paths_never_cross_a_deforming_net(
+            starts in prop::collection::vec((small_vec(1.0), 40.0..69.0f64), 1..8),
+            corner_moves in prop::collection::vec(prop::collection::vec(small_vec(0.4), 20), 40),
+            attacker_moves in prop::collection::vec(small_vec(1.5), 40),
+        ) {
+            let (mut c0, faces) = sphere_net();
+            let mut resolver = NetContactResolver::new(NetContactParams::default());
+            let mut pos: Vec<Vec3> = starts
+                .iter()
+                .map(|(d, r)| if d.length() > 1e-3 { d.normalize() * *r * 0.8 } else { Vec3::ZERO })
+                .collect();
+            let mut vel = vec![Vec3::ZERO; pos.len()];
+            let mut events = Vec::new();
+            let mut total = 0;
+            for (step, moves) in corner_moves.iter().enumerate() {
+                let c1: Vec<Vec3> = c0.iter().zip(moves).map(|(c, m)| *c + *m).collect();
+                let cv: Vec<Vec3> = moves.iter().map(|m| *m * 100.0).collect();
+                let before = pos.clone();
+                for (i, p) in pos.iter_mut().enumerate() {
+                    // Push outward plus a per-step wobble: attackers keep pressing on the net.
+                    *p += 1.0 * p.normalize_or_zero() + attacker_moves[(step + i) % attacker_moves.len()];
+                }
+                let net = NetStep { corners_before_m: &c0, corners_after_m: &c1, corner_velocities_after_mps: &cv, faces: &faces };
+                let summary = resolver.resolve(&net, &before, &mut pos, &mut vel, &mut events);
+                prop_assert_eq!(summary.unresolved, 0);
+                total += summary.contacts;
+                for (p0, p1) in before.iter().zip(&pos) {
+                    for [j, k, l] in &faces {
+                        let hit = point_crosses_moving_triangle(*p0, *p1, [c0[*j], c0[*k], c0[*l]], [c1[*j], c1[*k], c1[*l]]);
+                        prop_assert!(hit.is_none(), "crossing left at step {}: {:?}", step, hit);
+                    }
+                    prop_assert!(stringnet_math::geometry::point_inside_closed_net(*p1, &c1, &faces));
+                }
+                c0 = c1;
+            }
+            prop_assert!(total > 0);
+        }
     }
 
     #[test]
