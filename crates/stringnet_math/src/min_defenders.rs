@@ -57,7 +57,7 @@ pub enum RadiusRule {
 /// let rho = sphere_radius_m(RadiusRule::Conservative, 45.0, 10.0, 84.6).unwrap();
 /// assert!((rho - 73.557).abs() < 1e-3);
 /// let paper = sphere_radius_m(RadiusRule::Paper, 45.0, 10.0, 84.6).unwrap();
-/// assert!((paper - 68.60).abs() < 1e-2);
+/// assert!((paper - 66.413).abs() < 1e-3);
 /// ```
 pub fn sphere_radius_m(
     rule: RadiusRule,
