@@ -27,8 +27,13 @@
 //! **Solving eq. 16.** `ϱ̃_δ` is convex in `R` with minimiser `R*` (found by a bracketed,
 //! safeguarded Newton iteration on `Σ ϱ_j^{δ−2}(R − R_Λj) = 0`, the root lying in
 //! `[min R_Λj, max R_Λj]`). For `R ≥ R*` both `R` and `T̄_d` increase, so the minimum of `f` lies in
-//! `[ρ_p, max(ρ_p, R*)]`; there a 9-point scan brackets it and Brent's minimiser (golden section +
-//! parabolic steps, never leaving its bracket) refines it to 1e-9 relative in `R`. Lemma 2 (local
+//! `[ρ_p, max(ρ_p, R*)]`. On `[a, b]` inside it, `ϱ̃` decreases, `ϱ̃'` increases to 0 and `T'`
+//! decreases, so `f' = 1 + v̄_a T'(ϱ̄_d) ϱ̃'` is at least `1 + v̄_a T'(ϱ̃(b) + ρ_sn,p) ϱ̃'(a)` (and at
+//! most `1 + v̄_a T'(ϱ̃(a) + ρ_sn,p) ϱ̃'(b)`): when the lower bound is `≥ 0` on `[ρ_p, R*]`, `f`
+//! increases there and the infimum is `f(ρ_p)`, certified with two evaluations (the common case:
+//! `v̄_a T' |ϱ̃'| < 1`). Otherwise a 9-point scan brackets the minimum and Brent's minimiser (golden
+//! section + parabolic steps, never leaving its bracket) refines it to 1e-9 relative in `R`, on
+//! the sides of the best scan point that the same bounds do not certify monotone. Lemma 2 (local
 //! convexity of `f` at `R*`) holds, and is tested, but the minimiser of `f` is not `R*` (there
 //! `f' = 1`), so nothing here relies on descent from `R*`.
 //!
@@ -56,7 +61,7 @@
 use crate::assignment::{AssignmentWorkspace, CostMatrix};
 use crate::gathering::facing_attackers_world_from_body;
 use crate::param::{ParamError, non_negative, positive};
-use crate::time_optimal::rest_to_rest_time_s;
+use crate::time_optimal::{rest_to_rest_time_first_derivative, rest_to_rest_time_s};
 use crate::{Quat, Vec3};
 use rayon::prelude::*;
 use std::cmp::Ordering;
@@ -419,24 +424,49 @@ pub fn estimated_boundary_m(
 }
 
 fn estimate_on_ray(ray: &RayGeometry, params: &DominanceParams) -> EstimatedBoundary {
-    let rho_p = params.config.protected_radius_m;
+    let c = &params.config;
+    let rho_p = c.protected_radius_m;
     let r_star = ray.smooth_max_minimiser_m();
     let f = |r: f64| f_on_ray(ray, params, r);
-    let mut best = (rho_p, f(rho_p));
-    if r_star > rho_p {
-        // f increases beyond R*, so the minimum lies in [ρ_p, R*]: scan, then refine by Brent.
-        const SCAN: usize = 8;
-        let step = (r_star - rho_p) / SCAN as f64;
-        let grid: Vec<(f64, f64)> = (0..=SCAN)
-            .map(|i| {
-                let r = if i == SCAN { r_star } else { rho_p + step * i as f64 };
-                (r, f(r))
-            })
-            .collect();
-        let i_best = grid.iter().enumerate().min_by(|a, b| a.1.1.total_cmp(&b.1.1)).map_or(0, |(i, _)| i);
-        let lo = grid[i_best.saturating_sub(1)].0;
-        let hi = grid[(i_best + 1).min(SCAN)].0;
-        best = grid[i_best];
+    if r_star <= rho_p {
+        // f increases on [R*, ∞) ⊇ (ρ_p, ∞).
+        return EstimatedBoundary { boundary_m: f(rho_p), centre_m: rho_p, smooth_max_minimiser_m: r_star };
+    }
+    // On [a, b] ⊆ [ρ_p, R*], ϱ̃ decreases and ϱ̃' increases to 0, and T' decreases, so
+    // f' = 1 + v̄_a T'(ϱ̃ + ρ_sn,p) ϱ̃' lies between 1 + v̄_a T'(ϱ̃(b) + ρ_sn,p) ϱ̃'(a) and
+    // 1 + v̄_a T'(ϱ̃(a) + ρ_sn,p) ϱ̃'(b): a certificate that f is monotone on [a, b].
+    let slope = |bound_m: f64| {
+        c.attacker_max_speed_mps
+            * rest_to_rest_time_first_derivative(bound_m, c.defender_planning_accel_mps2, c.drag_coeff)
+    };
+    let increasing = |a: (f64, f64), b: (f64, f64)| 1.0 + slope(b.0 + c.plane_radius_m) * a.1 >= 0.0;
+    let decreasing = |a: (f64, f64), b: (f64, f64)| 1.0 + slope(a.0 + c.plane_radius_m) * b.1 <= 0.0;
+    let at = |r: f64| {
+        let (rho, d1, _) = ray.smooth_max_derivatives(r);
+        (rho, d1)
+    };
+    let (at_lo, at_star) = (at(rho_p), (ray.smooth_max_m(r_star), 0.0));
+    if increasing(at_lo, at_star) {
+        // The common case (v̄_a T' |ϱ̃'| < 1 throughout): the infimum is at the open end.
+        return EstimatedBoundary { boundary_m: f(rho_p), centre_m: rho_p, smooth_max_minimiser_m: r_star };
+    }
+    // Otherwise scan, then refine by Brent next to the best scan point, on the side(s) not
+    // certified monotone.
+    const SCAN: usize = 8;
+    let step = (r_star - rho_p) / SCAN as f64;
+    let grid: Vec<(f64, f64, (f64, f64))> = (0..=SCAN)
+        .map(|i| {
+            let r = if i == SCAN { r_star } else { rho_p + step * i as f64 };
+            (r, f(r), if i == SCAN { at_star } else { at(r) })
+        })
+        .collect();
+    let i = grid.iter().enumerate().min_by(|a, b| a.1.1.total_cmp(&b.1.1)).map_or(0, |(i, _)| i);
+    let left_done = i == 0 || decreasing(grid[i - 1].2, grid[i].2);
+    let right_done = i == SCAN || increasing(grid[i].2, grid[i + 1].2);
+    let lo = if left_done { grid[i].0 } else { grid[i - 1].0 };
+    let hi = if right_done { grid[i].0 } else { grid[i + 1].0 };
+    let mut best = (grid[i].0, grid[i].1);
+    if hi > lo {
         let refined = brent_minimise(f, lo, hi, 1e-9);
         if refined.1 < best.1 {
             best = refined;
@@ -703,9 +733,15 @@ fn search_on_ray(mut d: BottleneckOnRay<'_>, params: &DominanceParams) -> TrueBo
     let mut best = (lo, value(lo, d_lo), d_lo);
     // Beyond R_hi, f_true(R) > offset + R > best.
     let hi = best.1 - offset;
+    // The one cone D(ρ_p) − (R − ρ_p) bounds f_true on all of [ρ_p, ∞) by
+    // offset + min(ρ_p + v̄_a T(D(ρ_p)), ρ_p + D(ρ_p)) (concave, then linear): when the defenders'
+    // mean speed D/T(D) reaches v̄_a, the centre at ρ_p is certified best with one assignment.
+    let least_overall = offset + lo + d_lo.min(speed * params.time_s(d_lo));
     let mut least_pruned = f64::INFINITY;
     let mut heap = BinaryHeap::new();
-    if hi > lo {
+    if least_overall >= best.1 - tol {
+        least_pruned = least_overall;
+    } else if hi > lo {
         let d_hi = d.distance_m(hi);
         if value(hi, d_hi) < best.1 {
             best = (hi, value(hi, d_hi), d_hi);
@@ -839,7 +875,7 @@ pub fn true_boundaries(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::time_optimal::{rest_to_rest_time_first_derivative, rest_to_rest_time_second_derivative};
+    use crate::time_optimal::rest_to_rest_time_second_derivative;
     use proptest::prelude::*;
 
     fn config(plane_radius_m: f64) -> DominanceConfig {
