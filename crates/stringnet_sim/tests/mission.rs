@@ -7,7 +7,7 @@ use stringnet_math::Vec3;
 use stringnet_math::geometry::{point_crosses_moving_triangle, point_inside_closed_net};
 use stringnet_sim::mission::{Event, Mission, Outcome};
 use stringnet_sim::recorder::Recorder;
-use stringnet_sim::scenario::{BUNDLED, load_scenario};
+use stringnet_sim::scenario::{BUNDLED, Scenario, load_scenario};
 use stringnet_sim::world::NetState;
 
 /// Defender–defender safety distance [m]: the authors' `rhoD_safe` (digest §11.2).
@@ -28,7 +28,10 @@ struct Checked {
 }
 
 fn run_checked(name: &str) -> Checked {
-    let scenario = load_scenario(name).expect("bundled scenario");
+    run_checked_scenario(load_scenario(name).expect("bundled scenario"))
+}
+
+fn run_checked_scenario(scenario: Scenario) -> Checked {
     let mut mission = Mission::new(scenario).expect("mission");
     let cfg = mission.scenario.config.clone();
     let (ud, ua) = (cfg.defenders.max_accel_mps2, cfg.attackers.max_accel_mps2);
@@ -187,6 +190,23 @@ fn every_bundled_scenario_has_a_test() {
     ];
     let bundled: Vec<&str> = BUNDLED.iter().map(|(n, _)| *n).collect();
     assert_eq!(bundled, tested);
+}
+
+#[test]
+fn noisy_perception_is_still_herded() {
+    // The 2D code's measurement noise: 0.3 m in position, 0.12 m/s in velocity.
+    let text = BUNDLED[0].1.replace(
+        "sensing_radius_m = 1000.0\n",
+        "sensing_radius_m = 1000.0\nnoise = { position_std_m = 0.3, velocity_std_mps = 0.12 }\n",
+    );
+    assert_ne!(text, BUNDLED[0].1);
+    for seed in [1, 2] {
+        let mut scenario = Scenario::from_toml("noisy", &text).expect("valid");
+        scenario.config.seed = seed;
+        let c = run_checked_scenario(scenario);
+        assert!(c.violations.is_empty(), "seed {seed}: {}", c.violations.join("\n"));
+        assert_eq!(c.outcome, Outcome::Herded, "seed {seed}");
+    }
 }
 
 fn run_files(name: &str) -> stringnet_sim::recorder::RunFiles {
