@@ -142,6 +142,27 @@ pub struct Summary {
     pub bottleneck_assignments: usize,
 }
 
+/// The scenario's own attackers: where their centre starts, and whether that is in the regions.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct AttackersStart {
+    /// The attackers' centre of mass relative to `P` \[m\].
+    pub centre_m: [f64; 3],
+    /// Distance of the attackers' centre of mass from `P` \[m\].
+    pub distance_m: f64,
+    /// Polar angle of its direction from +z \[rad\].
+    pub theta_rad: f64,
+    /// Azimuth of its direction \[rad\].
+    pub phi_rad: f64,
+    /// `∂Dom_est` in that direction \[m\].
+    pub r_est_m: f64,
+    /// `∂Dom` in that direction \[m\].
+    pub r_true_m: f64,
+    /// Whether the start is in `Dom_est` (gathering in time guaranteed by Theorem 3).
+    pub in_dom_est: bool,
+    /// Whether the start is in `Dom` (some centre on the ray gives the lead ΔT_g).
+    pub in_dom: bool,
+}
+
 /// What `dominance` reports (the JSON document).
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
@@ -163,6 +184,9 @@ pub struct Report {
     pub section_xz: Vec<SectionRow>,
     /// Defenders' start positions relative to `P` \[m\].
     pub defenders_m: Vec<[f64; 3]>,
+    /// The scenario's attackers' start, checked against both regions (absent when their centre
+    /// is at `P`).
+    pub attackers: Option<AttackersStart>,
 }
 
 /// The planar formation the simulation uses, and ρ_sn, k_pl.
@@ -259,6 +283,28 @@ pub fn compute(args: &Args) -> Result<Report> {
             })
             .collect())
     };
+    let attackers_centre = c.attackers.positions_m.iter().map(|p| Vec3::from_array(*p)).sum::<Vec3>()
+        / c.attackers.positions_m.len().max(1) as f64
+        - p_centre;
+    let attackers = match attackers_centre.try_normalize() {
+        Some(u) => {
+            let e = estimated_boundaries(&[u], &defenders, &params)?[0];
+            let t = true_boundaries(&[u], &defenders, &slots, &params)?[0];
+            let (theta_rad, phi_rad) = direction_angles_rad(u);
+            let distance_m = attackers_centre.length();
+            Some(AttackersStart {
+                centre_m: attackers_centre.to_array(),
+                distance_m,
+                theta_rad,
+                phi_rad,
+                r_est_m: e.boundary_m,
+                r_true_m: t.boundary_m,
+                in_dom_est: distance_m >= e.boundary_m,
+                in_dom: distance_m >= t.boundary_m,
+            })
+        }
+        None => None,
+    };
     let section_xy = section(|a| Vec3::new(a.cos(), a.sin(), 0.0))?;
     let section_xz = section(|a| Vec3::new(a.cos(), 0.0, a.sin()))?;
 
@@ -301,6 +347,7 @@ pub fn compute(args: &Args) -> Result<Report> {
         section_xy,
         section_xz,
         defenders_m: defenders.iter().map(|d| d.to_array()).collect(),
+        attackers,
     })
 }
 
@@ -308,7 +355,7 @@ pub fn compute(args: &Args) -> Result<Report> {
 fn summary_text(r: &Report) -> String {
     let p = &r.parameters;
     let s = &r.summary;
-    format!(
+    let header = format!(
         "dominance regions of scenario '{}': {} defenders, {} directions\n  \
          delta = {}, ΔT_g = {} s, ρ̄_ac = {} m, v̄_a = {:.3} m/s, planning ū = {:.3} m/s² ({} × ū_d), \
          ρ_p = {} m, plane radius = {:.2} m\n  \
@@ -335,7 +382,28 @@ fn summary_text(r: &Report) -> String {
         s.uncertified,
         s.true_centre_at_protected_radius,
         r.directions,
-    )
+    );
+    format!("{header}\n{}", attackers_text(r))
+}
+
+/// The line on the scenario's own attackers.
+fn attackers_text(r: &Report) -> String {
+    match &r.attackers {
+        Some(a) => {
+            let yes = |b: bool| if b { "inside" } else { "outside" };
+            format!(
+                "  the scenario's attackers start {:.1} m from P (theta {:.1}°, phi {:.1}°): {} Dom_est (boundary {:.1} m), {} Dom (boundary {:.1} m)",
+                a.distance_m,
+                a.theta_rad.to_degrees(),
+                a.phi_rad.to_degrees(),
+                yes(a.in_dom_est),
+                a.r_est_m,
+                yes(a.in_dom),
+                a.r_true_m
+            )
+        }
+        None => "  the scenario's attackers start at P".to_owned(),
+    }
 }
 
 /// The per-direction table for stdout.
@@ -405,6 +473,7 @@ pub fn draw_figure(path: &Path, r: &Report) -> Result<()> {
         .iter()
         .map(|row| row.r_est_m.max(row.r_true_m))
         .chain(defenders.iter().map(|d| d.length()))
+        .chain(r.attackers.map(|a| a.distance_m))
         .fold(r.parameters.protected_radius_m, f64::max);
     let camera = Camera::from_degrees(-60.0, 25.0);
     let framing = Framing::Fixed { centre: Vec3::ZERO, half_extent: 1.05 * reach };
@@ -434,6 +503,10 @@ pub fn draw_figure(path: &Path, r: &Report) -> Result<()> {
                 .wire_sphere(Vec3::ZERO, r.parameters.protected_radius_m, (6, 3), P_COLOR)
                 .points(&defenders, DEFENDER_COLOR, 3)
                 .label(Vec3::ZERO, "P", P_COLOR);
+            if let Some(a) = &r.attackers {
+                let at = Vec3::from_array(a.centre_m);
+                scene.points(&[at], BLACK, 5).label(at, "attackers' start", BLACK);
+            }
             if faces.is_empty() {
                 scene.points(&points, color, 3);
             }
@@ -509,6 +582,13 @@ fn draw_section<DB: DrawingBackend>(
         .map_err(draw_error)?
         .label("defenders (projected)")
         .legend(|(x, y)| Circle::new((x + 10, y), 3, DEFENDER_COLOR.filled()));
+    if let Some(a) = &r.attackers {
+        let at = (a.centre_m[0], second(&a.centre_m));
+        ctx.draw_series(std::iter::once(Cross::new(at, 6, BLACK.stroke_width(2))))
+            .map_err(draw_error)?
+            .label("attackers' start (projected)")
+            .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
+    }
     ctx.configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.85))
@@ -578,6 +658,9 @@ mod tests {
         let at = |a: f64| r.section_xy.iter().find(|s| (s.angle_rad - a).abs() < 1e-9).unwrap();
         assert!(at(0.0).r_true_m < at(std::f64::consts::PI).r_true_m);
         assert!(at(0.0).r_est_m < at(std::f64::consts::PI).r_est_m);
+        // The default attackers start about 481 m out, inside both regions.
+        let a = r.attackers.unwrap();
+        assert!((a.distance_m - 480.9).abs() < 0.1 && a.in_dom_est && a.in_dom);
         let lines = csv(&r);
         assert_eq!(lines.lines().count(), 61);
         assert!(lines.starts_with("theta_rad,phi_rad,r_est_m,r_true_m,"));
