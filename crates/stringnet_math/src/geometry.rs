@@ -492,14 +492,17 @@ impl SphereGrid {
             self.starts[k + 1] += self.starts[k];
         }
         self.items.resize(self.starts[total] as usize, 0);
-        let mut fill = self.starts.clone();
-        for (i, cell_index) in self.cell_of.iter().enumerate() {
+        // Fill each cell from its end backwards, using `starts[k + 1]` (the end of cell k) as the
+        // cursor: afterwards `starts[k + 1]` holds the first item of cell k; shift back by one.
+        for (i, cell_index) in self.cell_of.iter().enumerate().rev() {
             if *cell_index != u32::MAX {
-                let slot = &mut fill[*cell_index as usize];
+                let slot = &mut self.starts[*cell_index as usize + 1];
+                *slot -= 1;
                 self.items[*slot as usize] = i as u32;
-                *slot += 1;
             }
         }
+        self.starts.copy_within(1.., 0);
+        self.starts[total] = self.items.len() as u32;
     }
 
     fn cell_coords(&self, p: Vec3) -> [i64; 3] {

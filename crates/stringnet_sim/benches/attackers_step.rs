@@ -1,6 +1,7 @@
 //! Attacker sensing + policy step and attacker–net contact resolution, per attacker-step:
 //! 6 leader–follower attackers inside a closed 20-defender net (36 faces, radius 73.56 m), and
-//! 100 attackers inside a closed 200-defender net (396 faces, radius 150 m).
+//! 100 attackers inside a closed 200-defender net (396 faces, radius 150 m), and the same 100
+//! attackers 1 km away from that net.
 
 // `criterion_group!` generates an undocumented `pub fn`.
 #![allow(missing_docs)]
@@ -67,9 +68,14 @@ fn case(name: &'static str, n_att: usize, n_def: usize, net_radius_m: f64, swarm
 
 fn bench_policies(c: &mut Criterion) {
     let limits = AgentLimits::new(7.2, 0.2).expect("limits");
+    // The same 100 attackers 1 km away from the net: nothing is in range, so the cost per
+    // attacker must not depend on the 396 faces.
+    let mut far = case("100att_far_from_200def_396faces", 100, 200, 150.0, 100.0);
+    far.attackers.iter_mut().for_each(|p| p.x += 1000.0);
     let cases = [
         case("6att_20def_36faces", 6, 20, 73.56, 25.0),
         case("100att_200def_396faces", 100, 200, 150.0, 100.0),
+        far,
     ];
     let mut group = c.benchmark_group("attackers_step");
     for cs in &cases {

@@ -148,7 +148,26 @@ impl NetContactResolver {
             self.steps_since_contact = vec![u32::MAX; n_att];
         }
         let mut summary = ContactSummary::default();
-        let net_sphere = self.build_face_cache(net);
+        // Bounding sphere of every corner over the step; the face cache is built only when some
+        // attacker path comes near it (cost O(corners + attackers) otherwise).
+        let net_sphere = bounding_sphere(net.corners_before_m.iter().chain(net.corners_after_m));
+        let near = |(c, r): (Vec3, f64), p0: Vec3, p1: Vec3| {
+            (0.5 * (p0 + p1)).distance(c) <= r + 0.5 * p0.distance(p1) + self.params.skin_m
+        };
+        let any_near = net_sphere.is_some_and(|sphere| {
+            attackers_before_m
+                .iter()
+                .zip(positions_m.iter())
+                .take(n_att)
+                .any(|(p0, p1)| near(sphere, *p0, *p1))
+        });
+        if !any_near {
+            for s in &mut self.steps_since_contact {
+                *s = s.saturating_add(1);
+            }
+            return summary;
+        }
+        self.build_face_cache(net);
         for (i, p0) in attackers_before_m.iter().enumerate().take(n_att) {
             let hits_before = summary.contacts;
             self.resolve_one(net, net_sphere, i, *p0, positions_m, velocities_mps, events, &mut summary);
@@ -158,24 +177,19 @@ impl NetContactResolver {
         summary
     }
 
-    /// Bounds of every face over the step (invalid faces get radius −1) and the bounding sphere
-    /// of the whole net.
-    fn build_face_cache(&mut self, net: &NetStep<'_>) -> Option<(Vec3, f64)> {
+    /// Bounds of every face over the step (invalid faces get radius −1) and the face grid.
+    fn build_face_cache(&mut self, net: &NetStep<'_>) {
         self.faces.clear();
-        let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
         for face in net.faces {
             let Some((tri0, tri1)) = face_corners(net, *face) else {
                 self.faces.push(FaceCache::INVALID);
                 continue;
             };
             let centre = (tri0[0] + tri0[1] + tri0[2] + tri1[0] + tri1[1] + tri1[2]) / 6.0;
-            let radius = tri0.iter().chain(&tri1).map(|v| v.distance(centre)).fold(0.0, f64::max);
-            for v in tri0.iter().chain(&tri1) {
-                lo = lo.min(*v);
-                hi = hi.max(*v);
-            }
+            let radius =
+                tri0.iter().chain(&tri1).map(|v| v.distance_squared(centre)).fold(0.0, f64::max).sqrt();
             let normal = (tri0[1] - tri0[0]).cross(tri0[2] - tri0[0]).normalize_or_zero();
-            let max_disp = (0..3).map(|k| tri0[k].distance(tri1[k])).fold(0.0, f64::max);
+            let max_disp = (0..3).map(|k| tri0[k].distance_squared(tri1[k])).fold(0.0, f64::max).sqrt();
             self.faces.push(FaceCache {
                 centre,
                 radius,
@@ -188,7 +202,6 @@ impl NetContactResolver {
         self.spheres.extend(self.faces.iter().map(|f| (f.centre, f.radius)));
         let max_radius = self.spheres.iter().map(|s| s.1).fold(0.0, f64::max);
         self.grid.rebuild(&self.spheres, (2.0 * max_radius).max(1.0));
-        (lo.x <= hi.x).then(|| (0.5 * (lo + hi), 0.5 * (hi - lo).length()))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -303,6 +316,16 @@ impl FaceCache {
     /// A face naming a corner out of range: never tested.
     const INVALID: Self =
         Self { centre: Vec3::ZERO, radius: -1.0, normal: Vec3::ZERO, plane_offset: 0.0, max_disp: 0.0 };
+}
+
+/// Centre and radius of the axis-aligned box around `points` (a bounding sphere); `None` if empty.
+fn bounding_sphere<'a>(points: impl Iterator<Item = &'a Vec3>) -> Option<(Vec3, f64)> {
+    let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+    for p in points {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    (lo.x <= hi.x).then(|| (0.5 * (lo + hi), 0.5 * (hi - lo).length()))
 }
 
 /// A face's corners at the start and at the end of the step; `None` if an index is out of range.

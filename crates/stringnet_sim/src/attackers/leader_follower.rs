@@ -22,6 +22,12 @@
 //!    swamps the goal term (SPEC "Attackers").
 //! 5. **Drag compensation** `+C_D |v| v`, then saturation at `ū_a`.
 //!
+//! Culling: a defender or face farther than its term's reach (`min(sensing radius, blending
+//! outer radius)`) contributes exactly 0 and is skipped: defenders by squared distance, faces
+//! through a uniform grid over their bounding spheres (`SphereGrid`), then by sphere and plane
+//! lower bounds against the k-th nearest found so far, so closest points are computed for few
+//! faces.
+//!
 //! Not ported (decisions): [CODE]'s herding-phase simplification (repulsion of the swarm centre
 //! from the two nearest strings), the leader's extra short-range repulsion from defenders
 //! `2..N_d`, the `0.9 ū_a` cap during enclosing, and the connectivity term it leaves commented out.
