@@ -1,0 +1,77 @@
+//! End-to-end tests of `stringnet dominance`: output files, JSON, and bad input (exit status 2,
+//! one stderr line naming the argument or field).
+
+// Test helpers (outside `#[test]` functions) may unwrap too.
+#![allow(clippy::unwrap_used)]
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn stringnet(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_stringnet")).args(args).output().unwrap()
+}
+
+/// A fresh empty directory under the target dir.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn assert_input_error(args: &[&str], needle: &str) {
+    let out = stringnet(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: {err}");
+}
+
+#[test]
+fn dominance_writes_json_csv_png() {
+    let dir = temp_dir("dominance-out");
+    let out_dir = dir.join("dom");
+    let out = stringnet(&["dominance", "--directions", "30", "--out", out_dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("dominance.json")).unwrap()).unwrap();
+    assert_eq!(v["rows"].as_array().unwrap().len(), 30);
+    assert_eq!(v["summary"]["theorem3_violations"], 0);
+    let csv = std::fs::read_to_string(out_dir.join("dominance.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 31);
+    let png = std::fs::read(out_dir.join("dominance.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn dominance_json_to_stdout() {
+    let out = stringnet(&["dominance", "default", "--directions", "5", "--delta", "4", "--json"]);
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["parameters"]["delta"], 4.0);
+    for row in v["rows"].as_array().unwrap() {
+        assert!(row["r_true_m"].as_f64().unwrap() <= row["r_est_m"].as_f64().unwrap() + 0.1);
+    }
+}
+
+#[test]
+fn dominance_bad_input_exits_2() {
+    assert_input_error(&["dominance", "--delta", "1.5"], "--delta");
+    assert_input_error(&["dominance", "--directions", "0"], "--directions");
+    assert_input_error(&["dominance", "no-such-scenario.toml"], "no-such-scenario.toml");
+    let dir = temp_dir("dominance-bad");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/default.toml"))
+        .unwrap();
+    let start = text.find("positions_m = [\n  [45.0").unwrap();
+    let end = start + text[start..].find("]\n\n").unwrap() + 2;
+    let path = dir.join("no-defenders.toml");
+    std::fs::write(&path, format!("{}positions_m = []\n{}", &text[..start], &text[end..])).unwrap();
+    assert_input_error(&["dominance", path.to_str().unwrap()], "defenders");
+    // Nothing is written when the input is bad.
+    let out_dir = dir.join("never");
+    assert_input_error(&["dominance", "--delta", "0", "--out", out_dir.to_str().unwrap()], "--delta");
+    assert!(!out_dir.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
