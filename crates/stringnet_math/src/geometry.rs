@@ -441,10 +441,16 @@ pub struct SphereGrid {
     starts: Vec<u32>,
     items: Vec<u32>,
     cell_of: Vec<u32>,
+    /// For a few spheres a linear scan beats the grid: (centre, radius, index) of the valid ones.
+    few: Vec<(Vec3, f64, u32)>,
 }
 
 /// Upper bound on grid cells per item (the cell size grows to respect it).
 const MAX_CELLS_PER_ITEM: f64 = 8.0;
+
+/// Up to this many spheres are scanned linearly (with an exact sphere–ball test) instead of gridded:
+/// a 20-defender net's 36 faces cost less to scan than to bin every step.
+const LINEAR_SCAN_MAX: usize = 64;
 
 impl SphereGrid {
     /// Rebuild over `spheres` (centre, radius; a negative radius marks an item to skip, non-finite
@@ -454,7 +460,18 @@ impl SphereGrid {
         self.items.clear();
         self.starts.clear();
         self.cell_of.clear();
+        self.few.clear();
         self.max_radius_m = 0.0;
+        if spheres.len() <= LINEAR_SCAN_MAX {
+            self.dims = [0; 3];
+            for (i, (c, r)) in spheres.iter().enumerate() {
+                if *r >= 0.0 && c.is_finite() {
+                    self.few.push((*c, *r, i as u32));
+                    self.max_radius_m = self.max_radius_m.max(*r);
+                }
+            }
+            return;
+        }
         let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
         for (c, r) in spheres {
             if *r >= 0.0 && c.is_finite() {
@@ -525,10 +542,20 @@ impl SphereGrid {
     /// Call `f(i)` for every sphere `i` that may intersect the ball of radius `radius_m` around `p`
     /// (a superset; each candidate once).
     pub fn for_each_near(&self, p: Vec3, radius_m: f64, mut f: impl FnMut(usize)) {
-        if self.dims[0] == 0 || !p.is_finite() {
+        if !p.is_finite() {
             return;
         }
-        let reach = Vec3::splat(radius_m.max(0.0) + self.max_radius_m);
+        let radius_m = radius_m.max(0.0);
+        for (c, r, i) in &self.few {
+            let reach = radius_m + r;
+            if c.distance_squared(p) <= reach * reach {
+                f(*i as usize);
+            }
+        }
+        if self.dims[0] == 0 {
+            return;
+        }
+        let reach = Vec3::splat(radius_m + self.max_radius_m);
         let lo = self.cell_coords(p - reach);
         let hi = self.cell_coords(p + reach);
         let range = |k: usize| {
