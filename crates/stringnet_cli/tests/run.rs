@@ -62,24 +62,26 @@ fn run_writes_every_output_and_is_deterministic() {
 
 fn assert_rejected(scenario_text: &str, field: &str) {
     let dir = tmp(&format!("bad-{}", field.replace('.', "_")));
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(&dir).expect("temp dir");
     let file = dir.join("bad.toml");
-    std::fs::write(&file, scenario_text).unwrap();
+    std::fs::write(&file, scenario_text).expect("scenario file");
     let out_dir = dir.join("out");
-    let out = stringnet(&["run", file.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    let (file, out_dir_arg) = (file.display().to_string(), out_dir.display().to_string());
+    let out = stringnet(&["run", &file, "--out", &out_dir_arg]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
     assert!(stderr.contains(field), "{stderr} should name {field}");
     assert!(!out_dir.exists(), "nothing may be written");
     let leftovers: Vec<_> =
-        std::fs::read_dir(&dir).unwrap().filter_map(Result::ok).map(|e| e.file_name()).collect();
+        std::fs::read_dir(&dir).expect("temp dir").filter_map(Result::ok).map(|e| e.file_name()).collect();
     assert_eq!(leftovers.len(), 1, "only the scenario file remains: {leftovers:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 fn default_text() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/default.toml")).unwrap()
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/default.toml"))
+        .expect("the default scenario file")
 }
 
 #[test]
