@@ -3,7 +3,8 @@
 //! the centre the planner chooses. Prints latest arrival, total time, interference and runtime.
 //!
 //! `cargo run --release -p stringnet_math --features miqp --example gathering_compare [-- --milp]`
-//! (`--milp` also solves the MILP linearisation with good_lp + microlp, which is much slower).
+//! (`--milp` also solves the MILP linearisation with good_lp + microlp; on this instance both exact
+//! solvers take about a second, the MILP somewhat less than the branch and bound).
 
 use std::time::Instant;
 use stringnet_math::assignment::{CostMatrix, bottleneck_assignment, min_sum_assignment};
