@@ -265,27 +265,35 @@ mod tests {
             }
         }
 
-        /// RK4 at dt = 0.01 s agrees with 100× finer steps to 1e-7 m and 1e-7 m/s per second of
-        /// simulated time under any bounded zero-order-hold input sequence.
+        /// RK4 at dt = 0.01 s agrees with 100× finer steps under any bounded zero-order-hold input
+        /// sequence to `1e-7 max(t, 1) + n_stop C_D ū² dt³ / 50` (m and m/s), `n_stop` the input
+        /// segments in which the velocity passes within `ū dt` of zero. Away from `v = 0` RK4 is
+        /// fourth order (observed ≤ 3.3e-8 per simulated second); the drag `|v| v` is only C¹ at
+        /// `v = 0`, so a step through a stop has an O(dt³) error (observed ≤ C_D ū² dt³ / 100).
         #[test]
         fn rk4_agrees_with_finer_step(inputs in input_sequence(), hold_steps in 1usize..50) {
             let (u_max, cd, dt) = (21.0, 0.2, 0.01);
             let (mut r, mut v) = (Vec3::ZERO, Vec3::new(3.0, -2.0, 1.0));
             let (mut rf, mut vf) = (r, v);
-            let mut t = 0.0;
+            let (mut t, mut stops) = (0.0, 0u32);
             for u in &inputs {
                 let u = *u * u_max;
+                let mut min_speed = f64::INFINITY;
                 for _ in 0..hold_steps {
                     (r, v) = rk4_step(r, v, u, cd, dt);
                     for _ in 0..100 {
                         (rf, vf) = rk4_step(rf, vf, u, cd, dt / 100.0);
+                        min_speed = min_speed.min(vf.length());
                     }
                     t += dt;
                 }
+                if min_speed < u_max * dt {
+                    stops += 1;
+                }
             }
-            let tol = 1e-7 * t.max(1.0);
-            prop_assert!((r - rf).length() < tol, "position {} after {t} s", (r - rf).length());
-            prop_assert!((v - vf).length() < tol, "velocity {} after {t} s", (v - vf).length());
+            let tol = 1e-7 * t.max(1.0) + f64::from(stops) * cd * u_max * u_max * dt.powi(3) / 50.0;
+            prop_assert!((r - rf).length() < tol, "position {} after {t} s, {stops} stops", (r - rf).length());
+            prop_assert!((v - vf).length() < tol, "velocity {} after {t} s, {stops} stops", (v - vf).length());
         }
     }
 }
