@@ -73,7 +73,9 @@ fn formation_hemisphere_keeps_radius_and_drops_cut_edges() {
     assert_eq!(20 - edges as i64 + faces as i64, 1);
     // The apex is on the defenders' side: every slot at z_body ≤ 0.
     assert!(pos.iter().all(|p| p[2] <= 1e-9));
-    assert!(v.get("energy").is_none());
+    assert!(v.get("energy").is_none() && v.get("k_pl").is_none());
+    assert!(v["max_edge_m"].as_f64().unwrap() < 60.0 * 1.0845, "hemisphere edges ≤ sphere edges");
+    assert!(v["mean_edge_m"].as_f64().unwrap() > 0.0);
 }
 
 #[test]
@@ -125,6 +127,9 @@ fn formation_seeded_search_is_deterministic() {
     assert_eq!(a, b);
     assert_eq!(a["configuration"], "seeded_search");
     assert_eq!(a["edges"].as_array().unwrap().len(), 84);
+    assert_eq!(a["seed"], 7);
+    let other = json_of(&["formation", "--shape", "sphere", "--defenders", "30", "--seed", "8", "--json"]);
+    assert_ne!(a["positions"], other["positions"], "another seed, another start");
 }
 
 #[test]
@@ -147,6 +152,32 @@ fn bad_arguments_exit_2_with_one_line_naming_the_argument() {
         "--tracking-error",
     );
     assert_input_error(&["table", "--max-n", "3"], "--max-n");
+    // N < 4 for the open nets too, a non-number radius, a zero radius.
+    assert_input_error(&["formation", "--shape", "hemisphere", "--defenders", "3"], "--defenders");
+    assert_input_error(&["formation", "--shape", "plane", "--defenders", "2"], "--defenders");
+    assert_input_error(
+        &["formation", "--shape", "sphere", "--defenders", "20", "--radius", "abc"],
+        "--radius",
+    );
+    assert_input_error(&["formation", "--shape", "sphere", "--defenders", "20", "--radius", "0"], "--radius");
+    assert_input_error(
+        &["min-defenders", "--rho-ac", "45", "--max-edge", "84.6", "--start", "five"],
+        "--start",
+    );
+    assert_input_error(&["table", "--max-n", "-5"], "--max-n");
+}
+
+#[test]
+fn missing_required_arguments_exit_2_naming_the_argument() {
+    assert_input_error(&["formation", "--shape", "sphere"], "--defenders");
+    assert_input_error(&["formation", "--defenders", "20"], "--shape");
+    assert_input_error(&["min-defenders", "--max-edge", "84.6"], "--rho-ac");
+    assert_input_error(&["min-defenders", "--rho-ac", "45"], "--max-edge");
+    // --hops only makes sense with a seeded search.
+    assert_input_error(&["formation", "--shape", "sphere", "--defenders", "20", "--hops", "3"], "--seed");
+    // Nothing is printed on stdout for a rejected run.
+    let out = stringnet(&["formation", "--shape", "sphere", "--defenders", "3", "--json"]);
+    assert!(out.stdout.is_empty());
 }
 
 #[test]

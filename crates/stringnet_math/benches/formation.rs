@@ -1,7 +1,7 @@
 //! Formation and minimum-defenders timings: the three formations of the default scenario
 //! (N = 20, including the Thomson configuration, hull, cut placement and both nets), the same at
 //! N = 200, one hull, Algorithm 1 for the default scenario, and the R_rel table up to N = 200
-//! (the full N = 500 table is timed once by `examples/r_rel_table.rs`).
+//! (the full N = 4..=500 table is timed by `time stringnet table --out FILE`).
 
 // `criterion_group!` generates an undocumented `pub fn`.
 #![allow(missing_docs)]

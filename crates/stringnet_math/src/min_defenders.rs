@@ -1,11 +1,11 @@
-//! The sphere's radius and the minimum number of defenders (paper §III-A, eq. 7, Algorithm 1).
+//! The sphere's radius and the minimum number of defenders (paper §III-A, eq. 4, Algorithm 1).
 //!
 //! - **Radius:** the closed net must contain the swarm's ball `ρ_ac` even when every face is an
 //!   equilateral triangle of side `R̄_sb` (a face's circumradius is `R̄_sb/√3`). The conservative
 //!   rule (SPEC, digest §13.8) puts the tracking error inside the geometric condition,
 //!   `ρ_sn = sqrt((ρ_ac + b_d)² + R̄_sb²/3)`; the paper takes
 //!   `ρ_sn = max(sqrt(ρ_ac² + R̄_sb²/3), ρ_ac + b_d)`.
-//! - **Mean-edge fit** (eq. 7): `f_N(N) = sqrt(2(1 − 2 cos a)/(1 − cos a))`, `a = πN/(3N − 6)`, the
+//! - **Mean-edge fit** (eq. 4): `f_N(N) = sqrt(2(1 − 2 cos a)/(1 − cos a))`, `a = πN/(3N − 6)`, the
 //!   chord of an equilateral spherical triangle whose angle is the mean face angle. It is a lower
 //!   bound of `R_rel(N) = R_sb^max / ρ_sn` (equal for the tetrahedron, octahedron and icosahedron),
 //!   so `N_d0 = ⌈f_N⁻¹(R̄_sb/ρ_sn)⌉` is a safe start for Algorithm 1.
@@ -16,7 +16,7 @@
 //!
 //! # References
 //! - Zhang, Chipade, Panagou, *Herding an adversarial swarm in three-dimensional spaces*, ACC 2021,
-//!   §III-A (radius rule, eq. 7, Algorithm 1, Figs. 3–4).
+//!   §III-A (radius rule, eq. 4, Algorithm 1, Figs. 3–4).
 //! - Background digest §9.2, §12 and §13 items 5 and 8.
 
 use std::f64::consts::PI;
@@ -74,7 +74,7 @@ pub fn sphere_radius_m(
     })
 }
 
-/// Paper eq. 7, the fit of the mean relative edge: `f_N(N) = sqrt(2(1 − 2 cos a)/(1 − cos a))`,
+/// Paper eq. 4, the fit of the mean relative edge: `f_N(N) = sqrt(2(1 − 2 cos a)/(1 − cos a))`,
 /// `a = πN/(3N − 6)`; strictly decreasing in `N`.
 ///
 /// # Errors
@@ -330,7 +330,9 @@ mod tests {
     use super::*;
     use crate::thomson;
 
-    const SAMPLE: [usize; 8] = [4, 5, 12, 20, 32, 100, 150, 200];
+    /// Rows regenerated against the stored table: stored Thomson configurations (N ≤ 200) and one
+    /// row of the spiral-start local search beyond them (N = 250).
+    const SAMPLE: [usize; 9] = [4, 5, 12, 20, 32, 100, 150, 200, 250];
 
     #[test]
     fn mean_edge_fit_inverse_matches_the_digest_table() {

@@ -1,9 +1,10 @@
 //! `stringnet figures --out DIR`: the paper's formation figures as PNG, each with its data as CSV
-//! beside it (paper §III-A, Figs. 3–5; the paper's Fig. 2 numbering of the formations figure is
-//! its "three formations" figure, drawn here as `fig5_formations`).
+//! beside it (paper §III-A, Figs. 3–4, and §III-B's "Spherical, hemispherical, and planar
+//! formation" figure, which is the paper's Fig. 2 but Fig. 5 in the issue's numbering and is drawn
+//! here as `fig5_formations`).
 //!
 //! - `fig3_edge_lengths`: `R_max/ρ_sn` and `R_av/ρ_sn` of the closed net against N, with the
-//!   mean-edge fit `f_N(N)` (paper eq. 7), from the stored table `R_rel(N)`, N = 4..=500.
+//!   mean-edge fit `f_N(N)` (paper eq. 4), from the stored table `R_rel(N)`, N = 4..=500.
 //! - `fig4_formations_evaluated`: how many formations Algorithm 1 evaluates from the two starts
 //!   (N₀ = 4 and N₀ = ⌈f_N⁻¹(R̄_sb/ρ_sn)⌉) against `R̄_sb/ρ_sn` = 0.30, 0.31, …, 1.60. Algorithm 1
 //!   is replayed over the stored table's rows (the same first-passing-N rule, no formation built),
@@ -198,7 +199,7 @@ fn draw_fig3(path: &Path, rows: &[EdgeLengthRow]) -> Result<()> {
         series: vec![
             series("R_max / ρ_sn (longest hull edge)", BLACK, 1, |r| r.r_max_rel),
             series("R_av / ρ_sn (mean hull edge)", RED, 4, |r| r.r_mean_rel),
-            series("f_N(N) (fit, eq. 7)", BLUE, 1, |r| r.f_n),
+            series("f_N(N) (fit, eq. 4)", BLUE, 1, |r| r.f_n),
         ],
         x_range: None,
         y_range: Some(0.0..1.8),
@@ -243,7 +244,10 @@ fn draw_fig5(path: &Path, panels: &[NetPanel], half_extent_m: f64) -> Result<()>
         let (title, body) = root.split_vertically(56);
         title
             .margin(10, 0, 0, 0)
-            .titled("Fig. 5: the three formations of 20 defenders with their nets (body frame)", (FONT, 24))
+            .titled(
+                "Fig. 5 (paper Fig. 2): the three formations of 20 defenders with their nets (body frame)",
+                (FONT, 24),
+            )
             .map_err(draw_error)?;
         for (cell, panel) in body.split_evenly((1, panels.len().max(1))).iter().zip(panels) {
             let mut scene = Scene3d::new();
