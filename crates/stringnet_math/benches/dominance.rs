@@ -67,8 +67,10 @@ fn bench_dominance(c: &mut Criterion) {
     g.bench_function("true_1k_directions_20_defenders_1_thread", |b| {
         b.iter(|| single.install(|| true_boundaries(black_box(&dirs_true), &defenders, &slots, &params)))
     });
-    // Attackers faster than the defenders' planning speed (15 vs 9.17 m/s): the best centre then
-    // leaves R = ρ_p in many directions and the branch and bound does real work.
+    // Attackers faster than the defenders' planning speed (15 vs 9.17 m/s): the one-cone
+    // certificate no longer settles R = ρ_p at once, so the branch and bound does real work
+    // (about 11 assignments per direction instead of 1), although for this layout the best
+    // centre still stays at R = ρ_p.
     let mut fast = *params.config();
     fast.attacker_max_speed_mps = 15.0;
     let fast = DominanceParams::new(&fast).expect("params");

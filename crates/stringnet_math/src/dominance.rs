@@ -31,11 +31,13 @@
 //! decreases, so `f' = 1 + v̄_a T'(ϱ̄_d) ϱ̃'` is at least `1 + v̄_a T'(ϱ̃(b) + ρ_sn,p) ϱ̃'(a)` (and at
 //! most `1 + v̄_a T'(ϱ̃(a) + ρ_sn,p) ϱ̃'(b)`): when the lower bound is `≥ 0` on `[ρ_p, R*]`, `f`
 //! increases there and the infimum is `f(ρ_p)`, certified with two evaluations (the common case:
-//! `v̄_a T' |ϱ̃'| < 1`). Otherwise a 9-point scan brackets the minimum and Brent's minimiser (golden
-//! section + parabolic steps, never leaving its bracket) refines it to 1e-9 relative in `R`, on
-//! the sides of the best scan point that the same bounds do not certify monotone. Lemma 2 (local
-//! convexity of `f` at `R*`) holds, and is tested, but the minimiser of `f` is not `R*` (there
-//! `f' = 1`), so nothing here relies on descent from `R*`.
+//! `v̄_a T' |ϱ̃'| < 1`). Otherwise (attackers faster than the defenders' mean speed, or a bimodal
+//! `f` when the plane radius is tiny and a defender is near the ray) the same slope bounds give a
+//! lower bound of `f` on every sub-interval, and a branch and bound splits the interval of least
+//! bound until the best value found is within `1e-9 (1 + f)` of every bound: the global minimum,
+//! not a local one, and every evaluation inside `[ρ_p, R*]`. Lemma 2 (local convexity of `f` at
+//! `R*`) holds, and is tested, but the minimiser of `f` is not `R*` (there `f' = 1`), so nothing
+//! here relies on descent from `R*`.
 //!
 //! **Searching `r_true`.** `D(R)`, the bottleneck max *distance* (the slots move rigidly with the
 //! centre), is 1-Lipschitz in `R`, and `T_d = T(D)` since `T` is strictly increasing. A 1D
@@ -54,7 +56,6 @@
 //!   §V, eqs. 13–17, Lemma 2, Theorem 3, Fig. 6.
 //! - D. M. Stipanović et al., *Monotone approximations of minimum and maximum functions and
 //!   multi-objective problems*, Appl. Math. Optim. 66 (2012) (the smooth max).
-//! - R. P. Brent, *Algorithms for Minimization without Derivatives*, Prentice-Hall 1973, ch. 5.
 //! - S. A. Piyavskii, *An algorithm for finding the absolute extremum of a function*, USSR Comput.
 //!   Math. Math. Phys. 12 (1972) (Lipschitz branch and bound).
 
@@ -391,7 +392,7 @@ pub struct EstimatedBoundary {
 }
 
 /// `∂Dom_est` along `direction` (eq. 16) for `defenders` relative to `P`. See the module docs for
-/// the method; the minimum is found to 1e-9 relative in `R`.
+/// the method; the minimum is certified to `1e-9 (1 + R̲_ac)` in `f`.
 ///
 /// ```
 /// use stringnet_math::{Vec3, dominance::*, time_optimal::rest_to_rest_time_s};
@@ -427,126 +428,125 @@ fn estimate_on_ray(ray: &RayGeometry, params: &DominanceParams) -> EstimatedBoun
     let c = &params.config;
     let rho_p = c.protected_radius_m;
     let r_star = ray.smooth_max_minimiser_m();
-    let f = |r: f64| f_on_ray(ray, params, r);
     if r_star <= rho_p {
         // f increases on [R*, ∞) ⊇ (ρ_p, ∞).
-        return EstimatedBoundary { boundary_m: f(rho_p), centre_m: rho_p, smooth_max_minimiser_m: r_star };
+        let boundary_m = f_on_ray(ray, params, rho_p);
+        return EstimatedBoundary { boundary_m, centre_m: rho_p, smooth_max_minimiser_m: r_star };
     }
-    // On [a, b] ⊆ [ρ_p, R*], ϱ̃ decreases and ϱ̃' increases to 0, and T' decreases, so
-    // f' = 1 + v̄_a T'(ϱ̃ + ρ_sn,p) ϱ̃' lies between 1 + v̄_a T'(ϱ̃(b) + ρ_sn,p) ϱ̃'(a) and
-    // 1 + v̄_a T'(ϱ̃(a) + ρ_sn,p) ϱ̃'(b): a certificate that f is monotone on [a, b].
-    let slope = |bound_m: f64| {
-        c.attacker_max_speed_mps
-            * rest_to_rest_time_first_derivative(bound_m, c.defender_planning_accel_mps2, c.drag_coeff)
-    };
-    let increasing = |a: (f64, f64), b: (f64, f64)| 1.0 + slope(b.0 + c.plane_radius_m) * a.1 >= 0.0;
-    let decreasing = |a: (f64, f64), b: (f64, f64)| 1.0 + slope(a.0 + c.plane_radius_m) * b.1 <= 0.0;
-    let at = |r: f64| {
-        let (rho, d1, _) = ray.smooth_max_derivatives(r);
-        (rho, d1)
-    };
-    let (at_lo, at_star) = (at(rho_p), (ray.smooth_max_m(r_star), 0.0));
-    if increasing(at_lo, at_star) {
-        // The common case (v̄_a T' |ϱ̃'| < 1 throughout): the infimum is at the open end.
-        return EstimatedBoundary { boundary_m: f(rho_p), centre_m: rho_p, smooth_max_minimiser_m: r_star };
-    }
-    // Otherwise scan, then refine by Brent next to the best scan point, on the side(s) not
-    // certified monotone.
-    const SCAN: usize = 8;
-    let step = (r_star - rho_p) / SCAN as f64;
-    let grid: Vec<(f64, f64, (f64, f64))> = (0..=SCAN)
-        .map(|i| {
-            let r = if i == SCAN { r_star } else { rho_p + step * i as f64 };
-            (r, f(r), if i == SCAN { at_star } else { at(r) })
-        })
-        .collect();
-    let i = grid.iter().enumerate().min_by(|a, b| a.1.1.total_cmp(&b.1.1)).map_or(0, |(i, _)| i);
-    let left_done = i == 0 || decreasing(grid[i - 1].2, grid[i].2);
-    let right_done = i == SCAN || increasing(grid[i].2, grid[i + 1].2);
-    let lo = if left_done { grid[i].0 } else { grid[i - 1].0 };
-    let hi = if right_done { grid[i].0 } else { grid[i + 1].0 };
-    let mut best = (grid[i].0, grid[i].1);
-    if hi > lo {
-        let refined = brent_minimise(f, lo, hi, 1e-9);
-        if refined.1 < best.1 {
-            best = refined;
-        }
-    }
+    let (best, _) = minimise_f_below_r_star(ray, params, rho_p, r_star);
     EstimatedBoundary { boundary_m: best.1, centre_m: best.0, smooth_max_minimiser_m: r_star }
 }
 
-/// Brent's minimiser of `f` on `[a, b]` (golden section with parabolic steps; every evaluation
-/// lies inside `[a, b]`), to relative tolerance `rel_tol` in x. Returns `(x, f(x))`.
-fn brent_minimise(f: impl Fn(f64) -> f64, a: f64, b: f64, rel_tol: f64) -> (f64, f64) {
-    const GOLDEN: f64 = 0.381_966_011_250_105_2; // (3 − √5)/2
-    let (mut a, mut b) = (a.min(b), a.max(b));
-    let mut x = a + GOLDEN * (b - a);
-    let (mut w, mut v) = (x, x);
-    let mut fx = f(x);
-    let (mut fw, mut fv) = (fx, fx);
-    let (mut d, mut e) = (0.0_f64, 0.0_f64);
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        let tol = rel_tol * x.abs() + 1e-12;
-        let tol2 = 2.0 * tol;
-        if (x - m).abs() <= tol2 - 0.5 * (b - a) {
+/// `(R, f, ϱ̃, ϱ̃')` at one point of `[ρ_p, R*]`.
+#[derive(Debug, Clone, Copy)]
+struct FPoint {
+    r_m: f64,
+    f_m: f64,
+    rho_m: f64,
+    slope: f64,
+}
+
+/// An interval of the estimate's branch and bound, least lower bound first in the heap.
+#[derive(Debug, Clone, Copy)]
+struct FInterval {
+    lower_m: f64,
+    a: FPoint,
+    b: FPoint,
+}
+
+impl PartialEq for FInterval {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for FInterval {}
+
+impl PartialOrd for FInterval {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for FInterval {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.lower_m.total_cmp(&self.lower_m).then_with(|| other.a.r_m.total_cmp(&self.a.r_m))
+    }
+}
+
+/// Most evaluations of `f` the estimate's branch and bound may spend on one direction.
+const MAX_F_EVALUATIONS: usize = 400;
+
+/// `min f` on `[ρ_p, R*]` (with `R* > ρ_p`) by a certified branch and bound: returns the best
+/// `(R, f(R))` found and the number of evaluations. On `[a, b]` there, `ϱ̃` decreases, `ϱ̃'`
+/// increases to 0 and `T'` decreases, so `f' = 1 + v̄_a T'(ϱ̃ + ρ_sn,p) ϱ̃'` lies in `[L, U]` with
+/// `L = 1 + v̄_a T'(ϱ̃(b) + ρ_sn,p) ϱ̃'(a)` and `U = 1 + v̄_a T'(ϱ̃(a) + ρ_sn,p) ϱ̃'(b)`; then
+/// `f ≥ max(f(a) + L (R − a), f(b) − U (b − R))` on `[a, b]`. The interval of least bound is split
+/// at its midpoint until the best value is within `1e-9 (1 + f)` of every bound.
+fn minimise_f_below_r_star(
+    ray: &RayGeometry,
+    params: &DominanceParams,
+    rho_p: f64,
+    r_star: f64,
+) -> ((f64, f64), usize) {
+    let c = &params.config;
+    let speed = c.attacker_max_speed_mps;
+    let at = |r_m: f64, derivative: bool| {
+        let (rho_m, slope) = if derivative {
+            let (rho, d1, _) = ray.smooth_max_derivatives(r_m);
+            (rho, d1)
+        } else {
+            (ray.smooth_max_m(r_m), 0.0)
+        };
+        let f_m = params.offset_m() + r_m + speed * params.time_s(rho_m + c.plane_radius_m);
+        FPoint { r_m, f_m, rho_m, slope }
+    };
+    let t_prime = |bound_m: f64| {
+        rest_to_rest_time_first_derivative(bound_m, c.defender_planning_accel_mps2, c.drag_coeff)
+    };
+    let lower = |a: FPoint, b: FPoint| {
+        let w = b.r_m - a.r_m;
+        // T'(0) = ∞ (all defenders at one point on the ray, no plane): a side without a bound.
+        let l = 1.0 + speed * t_prime(b.rho_m + c.plane_radius_m) * a.slope;
+        let u = 1.0 + speed * t_prime(a.rho_m + c.plane_radius_m) * b.slope;
+        let (l, u) =
+            (if l.is_nan() { f64::NEG_INFINITY } else { l }, if u.is_nan() { f64::INFINITY } else { u });
+        if l >= 0.0 {
+            a.f_m
+        } else if u <= 0.0 {
+            b.f_m
+        } else if !l.is_finite() || !u.is_finite() {
+            let from_a = if l.is_finite() { a.f_m + l * w } else { f64::NEG_INFINITY };
+            let from_b = if u.is_finite() { b.f_m - u * w } else { f64::NEG_INFINITY };
+            from_a.max(from_b).min(a.f_m).min(b.f_m)
+        } else {
+            // The two lines meet at a + x.
+            let x = ((a.f_m - b.f_m + u * w) / (u - l)).clamp(0.0, w);
+            (a.f_m + l * x).min(a.f_m).min(b.f_m)
+        }
+    };
+    let (lo, hi) = (at(rho_p, true), at(r_star, false));
+    let mut best = if hi.f_m < lo.f_m { hi } else { lo };
+    let mut evaluations = 2;
+    let tol = |f: f64| 1e-9 * (1.0 + f.abs());
+    let mut heap = BinaryHeap::from([FInterval { lower_m: lower(lo, hi), a: lo, b: hi }]);
+    while let Some(iv) = heap.pop() {
+        if iv.lower_m >= best.f_m - tol(best.f_m) || evaluations >= MAX_F_EVALUATIONS {
             break;
         }
-        let mut golden = true;
-        if e.abs() > tol {
-            // Parabola through x, w, v.
-            let r = (x - w) * (fx - fv);
-            let mut q = (x - v) * (fx - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            }
-            q = q.abs();
-            let e_prev = e;
-            if p.abs() < (0.5 * q * e_prev).abs() && p > q * (a - x) && p < q * (b - x) {
-                e = d;
-                d = p / q;
-                let u = x + d;
-                if u - a < tol2 || b - u < tol2 {
-                    d = if x < m { tol } else { -tol };
-                }
-                golden = false;
-            }
+        let m = at(0.5 * (iv.a.r_m + iv.b.r_m), true);
+        evaluations += 1;
+        if m.f_m < best.f_m {
+            best = m;
         }
-        if golden {
-            e = if x < m { b - x } else { a - x };
-            d = GOLDEN * e;
-        }
-        let u = if d.abs() >= tol {
-            x + d
-        } else if d > 0.0 {
-            x + tol
-        } else {
-            x - tol
-        };
-        let fu = f(u);
-        if fu <= fx {
-            if u < x {
-                b = x;
-            } else {
-                a = x;
-            }
-            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, fv, w, fw) = (w, fw, u, fu);
-            } else if fu <= fv || v == x || v == w {
-                (v, fv) = (u, fu);
+        for (a, b) in [(iv.a, m), (m, iv.b)] {
+            let child = FInterval { lower_m: lower(a, b), a, b };
+            if child.lower_m < best.f_m - tol(best.f_m) && b.r_m - a.r_m > 1e-12 * (1.0 + b.r_m.abs()) {
+                heap.push(child);
             }
         }
     }
-    (x, fx)
+    ((best.r_m, best.f_m), evaluations)
 }
 
 /// The exact boundary along one direction, with its certificate.
@@ -1095,6 +1095,56 @@ mod tests {
         assert!(interior >= 2, "only {interior} searches left R = ρ_p");
     }
 
+    /// Eq. 16 where `f` has two local minima (no plane radius, one defender 1 m off the ray at
+    /// 50–55 m, attackers a little slower than the defenders): `f` rises from `ρ_p`, falls near
+    /// `R*` and rises again, and the interior minimum is the lower one. A scan of 9 points followed
+    /// by a local refinement next to the best one reported `f(ρ_p)` here, 0.05–0.13 m too far out.
+    #[test]
+    fn eq16_global_minimum_when_f_is_bimodal() {
+        for (along_m, off_m, speed) in [(50.0, 1.0, 8.0), (55.0, 1.0, 8.4), (50.0, 0.5, 7.3)] {
+            let mut c = config(0.0);
+            c.attacker_max_speed_mps = speed;
+            let p = DominanceParams::new(&c).unwrap();
+            let d = [Vec3::new(along_m, off_m, 0.0)];
+            let e = estimated_boundary(Vec3::X, &d, &p).unwrap();
+            let ray = RayGeometry::new(Vec3::X, &d, c.delta);
+            let n = 100_000;
+            let h = (along_m - 40.0) / n as f64;
+            let f_lo = f_on_ray(&ray, &p, 40.0);
+            let grid_min =
+                (0..=n).map(|i| f_on_ray(&ray, &p, 40.0 + h * i as f64)).fold(f64::INFINITY, f64::min);
+            assert!(grid_min < f_lo - 0.03, "not bimodal: {grid_min} vs f(ρ_p) = {f_lo}");
+            assert!(e.boundary_m <= grid_min + 1e-9 * (1.0 + grid_min), "{e:?} vs grid {grid_min}");
+            assert!(e.boundary_m >= grid_min - 1e-3 && e.centre_m > along_m - 1.5, "{e:?}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// Eq. 16 against a fine grid where `f` is least regular: 1–4 defenders within 5 m of the
+        /// ray, plane radius 0–5 m (so `T'` varies fast), attackers slower or faster.
+        #[test]
+        fn eq16_minimum_matches_grid_near_the_ray(
+            pts in proptest::collection::vec((40.0..200.0f64, -5.0..5.0f64, -5.0..5.0f64), 1..=4),
+            plane in 0.0..5.0f64, speed in 1.0..30.0f64, delta in 2.0..16.0f64,
+        ) {
+            let defenders: Vec<Vec3> = pts.iter().map(|&(x, y, z)| Vec3::new(x, y, z)).collect();
+            let mut c = config(plane);
+            c.delta = delta;
+            c.attacker_max_speed_mps = speed;
+            let p = DominanceParams::new(&c).unwrap();
+            let e = estimated_boundary(Vec3::X, &defenders, &p).unwrap();
+            let ray = RayGeometry::new(Vec3::X, &defenders, delta);
+            let hi = e.smooth_max_minimiser_m.max(40.0);
+            let n = 20_000;
+            let h = (hi - 40.0) / n as f64;
+            let grid_min = (0..=n).map(|i| f_on_ray(&ray, &p, 40.0 + h * i as f64)).fold(f64::INFINITY, f64::min);
+            prop_assert!(e.boundary_m <= grid_min + 1e-9 * (1.0 + grid_min), "{e:?} vs grid {grid_min}");
+            prop_assert!((f_on_ray(&ray, &p, e.centre_m) - e.boundary_m).abs() < 1e-9);
+        }
+    }
+
     /// Eq. 16 for large and non-integer δ (the `powf` path) against a brute-force grid, and the
     /// estimate tightens toward the exact boundary as δ grows (the smooth max decreases in δ).
     #[test]
@@ -1200,6 +1250,90 @@ mod tests {
         for u in fibonacci_directions(50).unwrap().into_iter().chain([Vec3::Z, -Vec3::Z]) {
             let q = facing_attackers_world_from_body(Vec3::ZERO, u).unwrap();
             assert!((q * Vec3::Z - u).length() < 1e-12, "{u:?}");
+        }
+    }
+
+    /// Every bijection of `0..n` (Heap's algorithm), for brute-force assignments.
+    fn permutations(n: usize) -> Vec<Vec<usize>> {
+        fn heap(k: usize, a: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
+            if k <= 1 {
+                out.push(a.clone());
+                return;
+            }
+            for i in 0..k {
+                heap(k - 1, a, out);
+                let j = if k.is_multiple_of(2) { i } else { 0 };
+                a.swap(j, k - 1);
+            }
+        }
+        let mut out = Vec::new();
+        heap(n, &mut (0..n).collect(), &mut out);
+        out
+    }
+
+    /// Membership in `Dom` straight from its Definition, independently of the search: the
+    /// attackers' centre at `r`, a grid of `υ` over the open range, the planar formation at `υ r`
+    /// facing the attackers at `r`, `T_d` = the best max time over every bijection.
+    fn in_dom_by_definition(
+        r: Vec3,
+        defenders: &[Vec3],
+        slots: &[Vec3],
+        p: &DominanceParams,
+        perms: &[Vec<usize>],
+    ) -> bool {
+        let c = p.config();
+        let (lo, hi) = (c.protected_radius_m / r.length(), 1.0 - c.swarm_radius_m / r.length());
+        let n = 3000;
+        (1..n).any(|i| {
+            let upsilon = lo + (hi - lo) * i as f64 / n as f64;
+            let centre = r * upsilon;
+            let q = facing_attackers_world_from_body(centre, r).unwrap();
+            let t_d = perms
+                .iter()
+                .map(|perm| {
+                    (0..defenders.len())
+                        .map(|j| p.time_s((defenders[j] - centre - q * slots[perm[j]]).length()))
+                        .fold(0.0, f64::max)
+                })
+                .fold(f64::INFINITY, f64::min);
+            let t_a = ((r - centre).length() - c.swarm_radius_m) / c.attacker_max_speed_mps;
+            t_a - t_d >= c.gathering_lead_s
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// The module's claim that the start distances in `Dom` along a ray form the interval
+        /// `[r_true, ∞)` (so that `r_true = inf_R f_true(R)`), checked against the Definition of
+        /// `Dom` itself (grid over υ, brute-force assignment, attitude from the actual attackers'
+        /// position): starts a little beyond the reported boundary and far beyond are in `Dom`,
+        /// starts a little short of the certified lower bound are not.
+        #[test]
+        fn dom_along_a_ray_is_the_interval_beyond_r_true(
+            defenders in layout(2..=5), u in unit_vector(), plane in 5.0..80.0f64, seed in 0u64..1000,
+            attacker_speed in 1.0..30.0f64,
+        ) {
+            let mut c = config(plane);
+            c.attacker_max_speed_mps = attacker_speed;
+            let p = DominanceParams::new(&c).unwrap();
+            let slots = disk_slots(defenders.len(), plane, seed);
+            let perms = permutations(defenders.len());
+            let t = true_boundary(u, &defenders, &slots, &p).unwrap();
+            prop_assert!(t.certified);
+            // The υ grid's step in R is at most |r|/3000; f_true moves at most (1 + v̄_a T'(0+)) per
+            // metre of R near a witness, so a margin of a few grid steps is plenty away from R → 0.
+            let margin = |r: f64| 0.5 + 3.0 * (1.0 + attacker_speed / 9.0) * r / 3000.0;
+            for extra in [margin(t.boundary_m), 10.0, 100.0, 1000.0, 5000.0] {
+                let r = t.boundary_m + extra;
+                prop_assert!(in_dom_by_definition(u * r, &defenders, &slots, &p, &perms), "{r} m not in Dom, {t:?}");
+            }
+            for short in [margin(t.lower_bound_m), 10.0, 50.0] {
+                let r = t.lower_bound_m - short;
+                if r > c.protected_radius_m + c.swarm_radius_m {
+                    prop_assert!(!in_dom_by_definition(u * r, &defenders, &slots, &p, &perms), "{r} m in Dom, {t:?}");
+                }
+            }
         }
     }
 
