@@ -14,7 +14,7 @@ use stringnet_math::min_defenders::{TABLE_MAX_N, r_rel_table, r_rel_table_tsv};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The largest N in the table (4 ≤ max-n ≤ 1000). N > 200 has no stored Thomson
-    /// configuration and takes a local search each (minutes for 500).
+    /// configuration and takes a local search each (about 30 s of CPU for 500, in parallel).
     #[arg(long, default_value_t = TABLE_MAX_N, allow_negative_numbers = true)]
     pub max_n: usize,
     /// File to write (atomically); without it the table goes to stdout. To refresh the stored
