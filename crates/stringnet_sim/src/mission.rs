@@ -19,7 +19,7 @@ use crate::virtual_body::{
 };
 use crate::world::{AttachedNet, Metrics, NetState, World};
 use stringnet_math::avoidance::{AvoidanceParams, avoidance_accel_against_all};
-use stringnet_math::dynamics::{TimeStep, rk4_step};
+use stringnet_math::dynamics::{TimeStep, drag_accel, rk4_step};
 use stringnet_math::formation::{FormationError, Formations, formations};
 use stringnet_math::gathering::{
     GatheringError, GatheringPlan, GatheringProblem, GatheringSettings, plan_gathering,
@@ -512,10 +512,13 @@ impl Mission {
     }
 }
 
-/// The slots' common velocity in enclosing: the swarm's, without its `−ẑ_body` component while
-/// the ratchet clamps.
+/// The slots' common velocity in enclosing, consistent with the ratchet: while it clamps the
+/// centre moves only laterally (the swarm's axial component removed, SPEC); otherwise it follows the
+/// swarm except toward `−ẑ_body`, where the ratchet would stop it the next step.
 fn ratchet_velocity(swarm_velocity_mps: Vec3, body_z: Vec3, clamped: bool) -> Vec3 {
-    if clamped { swarm_velocity_mps - swarm_velocity_mps.dot(body_z) * body_z } else { swarm_velocity_mps }
+    let axial = swarm_velocity_mps.dot(body_z);
+    let kept = if clamped { 0.0 } else { axial.max(0.0) };
+    swarm_velocity_mps - (axial - kept) * body_z
 }
 
 impl Mission {
@@ -693,11 +696,13 @@ impl Mission {
         s.attackers_before.clear();
         s.attackers_before.extend(self.world.attackers.iter().map(|a| a.position_m));
         let (dl, al) = (self.scenario.defender_limits, self.scenario.attacker_limits);
-        for (d, u) in self.world.defenders.iter_mut().zip(self.world.defender_inputs_mps2.iter_mut()) {
-            *u = d.step(*u, &dl, dt);
+        // The inputs stay as commanded (so the run's record shows what the controllers asked for);
+        // `AgentState::step` applies them through Ω_ū as a last guard.
+        for (d, u) in self.world.defenders.iter_mut().zip(&self.world.defender_inputs_mps2) {
+            d.step(*u, &dl, dt);
         }
-        for (a, u) in self.world.attackers.iter_mut().zip(self.world.attacker_inputs_mps2.iter_mut()) {
-            *u = a.step(*u, &al, dt);
+        for (a, u) in self.world.attackers.iter_mut().zip(&self.world.attacker_inputs_mps2) {
+            a.step(*u, &al, dt);
         }
         let cd = self.scenario.config.drag_coeff;
         match &mut self.world.phase {
@@ -711,7 +716,8 @@ impl Mission {
             }
             _ => {}
         }
-        self.world.t_s = (self.world.steps + 1) as f64 * dt.dt_s();
+        // A whole number of steps, rounded to the nanosecond so that it prints as the decimal it is.
+        self.world.t_s = ((self.world.steps + 1) as f64 * dt.dt_s() * 1e9).round() / 1e9;
         self.world.steps += 1;
     }
 
@@ -802,10 +808,13 @@ impl Mission {
             Phase::Seeking(body) => {
                 let target = est.centre_m - rho_sn * body.body_z();
                 let cd = self.scenario.config.drag_coeff;
-                self.scratch.seek_cmd = (
-                    seek_translation_accel(body, target, est.velocity_mps, &self.seek_translation, cd),
-                    seek_attitude_accel(body, est.centre_m, &self.seek_attitude),
-                );
+                let trans =
+                    seek_translation_accel(body, target, est.velocity_mps, &self.seek_translation, cd);
+                let rot = seek_attitude_accel(body, est.centre_m, &self.seek_attitude);
+                self.scratch.seek_cmd = (trans, rot);
+                // The slots' feedforward is this step's motion of the body, not the last step's.
+                body.accel_mps2 = trans + drag_accel(body.velocity_mps, cd);
+                body.angular_accel_body_radps2 = rot;
             }
             Phase::Enclosing(e) => {
                 let z = e.world_from_body * Vec3::Z;

@@ -9,7 +9,9 @@ use crate::perception::MeasurementNoise;
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::dynamics::AgentLimits;
-use stringnet_math::min_defenders::{RadiusRule, StartRule, TABLE_MAX_N, min_defenders, sphere_radius_m};
+use stringnet_math::min_defenders::{
+    RadiusRule, StartRule, TABLE_MAX_N, min_defenders, relative_edges, sphere_radius_m, stored_r_rel_table,
+};
 use stringnet_math::param::{ParamError, in_open_interval, non_negative, positive};
 
 /// The bundled scenarios: (name, TOML text). The first is the default.
@@ -296,13 +298,39 @@ pub fn load_scenario(name_or_path: &str) -> Result<Scenario, ScenarioError> {
 
 fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
     let msg = e.message().replace('\n', " ");
-    match e.span() {
-        Some(span) => {
-            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            format!("line {line}: {msg}")
-        }
-        None => msg,
+    let Some(span) = e.span() else { return msg };
+    let start = span.start.min(text.len());
+    let line = text[..start].matches('\n').count() + 1;
+    match field_at(text, start) {
+        Some(field) if !msg.contains(&field) => format!("line {line}: {field}: {msg}"),
+        _ => format!("line {line}: {msg}"),
     }
+}
+
+/// The dotted name (`section.key`) of the field whose value contains byte `offset`: the nearest
+/// `key =` at or before it, under the last `[section]` header before that.
+fn field_at(text: &str, offset: usize) -> Option<String> {
+    let line_end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+    let mut key = None;
+    let mut section = None;
+    for l in text[..line_end].lines().rev() {
+        let l = l.trim_start();
+        if key.is_none() {
+            if let Some((k, _)) = l.split_once('=') {
+                let k = k.trim();
+                if !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.') {
+                    key = Some(k.to_owned());
+                }
+            }
+        } else if let Some(h) = l.strip_prefix('[') {
+            section = Some(h.trim_start_matches('[').split(']').next().unwrap_or("").trim().to_owned());
+            break;
+        }
+    }
+    key.map(|k| match section {
+        Some(sec) if !sec.is_empty() => format!("{sec}.{k}"),
+        _ => k,
+    })
 }
 
 fn finite_vec(field: &str, v: [f64; 3]) -> Result<Vec3, ParamError> {
@@ -348,18 +376,41 @@ impl ScenarioConfig {
         if self.attackers.positions_m.is_empty() {
             return Err(ParamError::new("attackers.positions_m", "[]", "at least one attacker"));
         }
+        let protected_centre = Vec3::from_array(self.protected_area.centre_m);
         for (i, p) in self.attackers.positions_m.iter().enumerate() {
-            finite_vec(&format!("attackers.positions_m[{i}]"), *p)?;
+            let p = finite_vec(&format!("attackers.positions_m[{i}]"), *p)?;
+            if p.distance(protected_centre) <= self.protected_area.radius_m {
+                return Err(ParamError::new(
+                    format!("attackers.positions_m[{i}]"),
+                    format!("{:?}", p.to_array()),
+                    "outside the protected area",
+                ));
+            }
         }
-        for (j, p) in self.defenders.positions_m.iter().enumerate() {
-            finite_vec(&format!("defenders.positions_m[{j}]"), *p)?;
+        let defenders: Vec<Vec3> = self
+            .defenders
+            .positions_m
+            .iter()
+            .enumerate()
+            .map(|(j, p)| finite_vec(&format!("defenders.positions_m[{j}]"), *p))
+            .collect::<Result<_, _>>()?;
+        for (j, a) in defenders.iter().enumerate() {
+            if let Some(k) =
+                defenders[j + 1..].iter().position(|b| a.distance(*b) < 2.0 * self.defenders.radius_m)
+            {
+                return Err(ParamError::new(
+                    format!("defenders.positions_m[{}]", j + 1 + k),
+                    format!("{:?}", defenders[j + 1 + k].to_array()),
+                    format!("at least 2 defender radii from defenders.positions_m[{j}]"),
+                ));
+            }
         }
         let attacker_model = self.attackers.model.check().map_err(|e| e.within("attackers.model"))?;
 
         let s = &self.stringnet;
         positive("stringnet.max_edge_m", s.max_edge_m)?;
         positive("stringnet.swarm_radius_m", s.swarm_radius_m)?;
-        non_negative("stringnet.tracking_error_m", s.tracking_error_m)?;
+        positive("stringnet.tracking_error_m", s.tracking_error_m)?;
         non_negative("stringnet.plane_edge_margin_m", s.plane_edge_margin_m)?;
         if s.plane_edge_margin_m >= s.max_edge_m {
             return Err(ParamError::new(
@@ -387,6 +438,29 @@ impl ScenarioConfig {
                 format!(
                     "at least {min_defenders} defenders (Algorithm 1 for R̄_sb/ρ_sn = {:.3})",
                     s.max_edge_m / rho_sn_m
+                ),
+            ));
+        }
+        // R_rel is not monotone in N: N_d itself must meet Condition 1, or the closing tolerance
+        // b_close = min(b_d, (R̄_sb − L_max)/2) is not positive and the net can never close.
+        let own_ratio = match stored_r_rel_table().iter().find(|r| r.n == n_d) {
+            Some(row) => row.r_max_rel,
+            None => {
+                relative_edges(n_d)
+                    .map_err(|e| {
+                        ParamError::new("defenders.positions_m", format!("{n_d} defenders"), e.to_string())
+                    })?
+                    .r_max_rel
+            }
+        };
+        if own_ratio * rho_sn_m >= s.max_edge_m {
+            return Err(ParamError::new(
+                "defenders.positions_m",
+                format!("{n_d} defenders"),
+                format!(
+                    "a number whose closed net meets Condition 1: the longest edge of {n_d} is {:.2} m >= stringnet.max_edge_m = {} (R_rel is not monotone in N; {min_defenders} works)",
+                    own_ratio * rho_sn_m,
+                    s.max_edge_m
                 ),
             ));
         }
@@ -583,7 +657,11 @@ mod tests {
     fn wrong_type_is_named() {
         let text = default_text().replace("dt_s = 0.01", "dt_s = \"fast\"");
         let e = error_of(&text);
-        assert!(e.contains("dt_s") || e.contains("line 7"), "{e}");
+        assert!(e.contains("time.dt_s") && e.contains("line 7"), "{e}");
+        let text = default_text().replace("[-450.0, 100.0, 150.0]", "[-450.0, 100.0]");
+        assert!(error_of(&text).contains("attackers.positions_m"), "{}", error_of(&text));
+        let text = default_text().replace("radius_rule = \"conservative\"", "radius_rule = \"fancy\"");
+        assert!(error_of(&text).contains("stringnet.radius_rule"), "{}", error_of(&text));
     }
 
     #[test]
@@ -595,22 +673,7 @@ mod tests {
     #[test]
     fn too_few_defenders_are_rejected() {
         // Keep 8 of the 20 defenders: below the 12 that Algorithm 1 requires.
-        let start = default_text().find("[defenders]").unwrap();
-        let (head, tail) = default_text().split_at(start);
-        let mut kept = 0;
-        let tail: String = tail
-            .lines()
-            .filter(|l| {
-                if l.trim_start().starts_with("[") && l.contains(", 20.0]") {
-                    kept += 1;
-                    kept <= 8
-                } else {
-                    true
-                }
-            })
-            .map(|l| format!("{l}\n"))
-            .collect();
-        let e = error_of(&format!("{head}{tail}"));
+        let e = error_of(&with_defenders(8));
         assert!(e.contains("defenders.positions_m") && e.contains("at least 12"), "{e}");
     }
 
@@ -624,6 +687,43 @@ mod tests {
         assert!(error_of(&text).contains("attackers.positions_m[0]"));
         let text = default_text().replace("tracking_error_m = 10.0", "tracking_error_m = -1.0");
         assert!(error_of(&text).contains("stringnet.tracking_error_m"));
+        // b_d = 0 would make the closing tolerance 0: the net could never close.
+        let text = default_text().replace("tracking_error_m = 10.0", "tracking_error_m = 0.0");
+        assert!(error_of(&text).contains("stringnet.tracking_error_m"));
+    }
+
+    /// Keeps the first `n` defenders of the default scenario.
+    fn with_defenders(n: usize) -> String {
+        let start = default_text().find("[defenders]").unwrap();
+        let (head, tail) = default_text().split_at(start);
+        let mut kept = 0;
+        let tail: String = tail
+            .lines()
+            .filter(|l| {
+                let is_position = l.trim_start().starts_with('[') && l.contains(", 20.0]");
+                kept += usize::from(is_position);
+                !is_position || kept <= n
+            })
+            .map(|l| format!("{l}\n"))
+            .collect();
+        format!("{head}{tail}")
+    }
+
+    #[test]
+    fn a_defender_count_whose_own_net_breaks_condition_1_is_rejected() {
+        // R_rel is not monotone: 12 defenders pass (1.051 ρ) but 13 do not (86.66 m > 84.6 m).
+        assert!(Scenario::from_toml("12", &with_defenders(12)).is_ok());
+        let e = error_of(&with_defenders(13));
+        assert!(e.contains("defenders.positions_m") && e.contains("Condition 1"), "{e}");
+    }
+
+    #[test]
+    fn attackers_inside_p_and_coincident_defenders_are_rejected() {
+        let text = default_text().replace("[-450.0, 100.0, 150.0]", "[10.0, 0.0, 0.0]");
+        assert!(error_of(&text).contains("attackers.positions_m[0]"));
+        let text = default_text().replace("[60.0, -22.5, 20.0]", "[45.0, -22.5, 20.0]");
+        let e = error_of(&text);
+        assert!(e.contains("defenders.positions_m[4]") && e.contains("defenders.positions_m[0]"), "{e}");
     }
 
     #[test]

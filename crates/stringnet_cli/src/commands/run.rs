@@ -4,7 +4,7 @@
 
 use crate::InputError;
 use crate::figures::snapshots::SnapshotCollector;
-use crate::output::Staged;
+use crate::output::{Staged, print_stdout};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -72,7 +72,7 @@ pub fn run(args: &Args) -> Result<()> {
     let dir = staged.commit()?;
 
     let w = &mission.world;
-    println!(
+    print_stdout(&format!(
         "{}: {} at t = {:.1} s ({} steps, {:.2} s wall, {:.0}x real time); {} net contacts; closest approach to P {:.1} m",
         mission.scenario.config.name,
         outcome.as_str(),
@@ -82,7 +82,6 @@ pub fn run(args: &Args) -> Result<()> {
         w.t_s / wall_time_s.max(1e-9),
         w.metrics.net_contacts,
         w.metrics.min_attacker_distance_to_p_m,
-    );
-    println!("wrote {}", dir.display());
-    Ok(())
+    ))?;
+    print_stdout(&format!("wrote {}", dir.display()))
 }

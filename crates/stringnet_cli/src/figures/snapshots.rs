@@ -1,6 +1,7 @@
-//! `snapshots.png` of a run: four 3D panels like the paper's Fig. 7 — the end of gathering (the
-//! planar net), the end of seeking, the moment the net closes, and the end of herding — with the
-//! agents' paths so far, the attached net, `P` and `S`.
+//! `snapshots.png` of a run: four 3D panels like the paper's Fig. 7 — the planar net at the end of
+//! gathering, the hemispherical net (when the morph to the sphere begins), the closed spherical net,
+//! and the end of herding — with the agents' paths so far, the attached net, the swarm's
+//! connectivity ball `B_ρac(r_ac)`, `P` and `S`.
 
 use super::net3d::{Camera, FaceStyle, Framing, Scene3d, draw_scene};
 use super::render_png;
@@ -79,11 +80,14 @@ impl SnapshotCollector {
                 Event::PhaseChanged { to: PhaseName::Seeking, .. } => {
                     self.capture(mission, format!("Gathering: planar StringNet (t = {t:.0} s)"));
                 }
-                Event::PhaseChanged { to: PhaseName::Enclosing, .. } => {
-                    self.capture(mission, format!("Seeking (t = {t:.0} s)"));
+                Event::MorphStarted { .. } => {
+                    self.capture(
+                        mission,
+                        format!("Seeking/enclosing: hemispherical StringNet (t = {t:.0} s)"),
+                    );
                 }
                 Event::PhaseChanged { to: PhaseName::Herding, .. } => {
-                    self.capture(mission, format!("Enclosing: closed StringNet (t = {t:.0} s)"));
+                    self.capture(mission, format!("Enclosing: closed spherical StringNet (t = {t:.0} s)"));
                 }
                 Event::Finished { outcome, .. } => {
                     self.capture(mission, format!("End: {} (t = {t:.0} s)", outcome.as_str()));
@@ -139,6 +143,14 @@ impl SnapshotCollector {
                 scene.edges(&panel.defenders_m, &panel.edges, RGBColor(30, 60, 170), 1);
                 scene.points(&panel.defenders_m, RGBColor(20, 50, 200), 3);
                 scene.points(&panel.attackers_m, RGBColor(210, 30, 30), 3);
+                let swarm_centre =
+                    panel.attackers_m.iter().sum::<Vec3>() / panel.attackers_m.len().max(1) as f64;
+                scene.wire_sphere(
+                    swarm_centre,
+                    cfg.stringnet.swarm_radius_m,
+                    (4, 3),
+                    RGBColor(235, 160, 160),
+                );
                 draw_scene(cell, &scene, &camera, framing, Some(&panel.title), true)?;
             }
             Ok(())
