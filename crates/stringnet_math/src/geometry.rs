@@ -415,12 +415,16 @@ pub fn point_inside_closed_net(p: Vec3, vertices: &[Vec3], faces: &[[usize; 3]])
 
 /// Broad phase for "which spheres can be within `r` of this point": a uniform grid over the
 /// spheres' centres (each sphere in exactly one cell, so a query never reports one twice), stored
-/// as a compressed cell → items table rebuilt in `O(n)` without reallocating once warm.
+/// as a compressed cell → items table rebuilt in `O(n)` without reallocating once warm. Up to 64
+/// spheres are not binned: a query scans them all with the exact sphere–ball test (cheaper than
+/// rebuilding a grid every step for a 36-face net).
 ///
 /// [`SphereGrid::for_each_near`] visits a superset of the spheres that intersect the query ball:
-/// every sphere whose centre lies in a cell touched by the ball grown by the largest sphere radius.
-/// Cost per query: the cells touched (≤ 27 when the grown radius is at most one cell) plus the
-/// items in them, independent of how many spheres are farther away.
+/// with the grid, every sphere whose centre lies in a cell touched by the ball grown by the
+/// largest sphere radius; with the scan, exactly the spheres that intersect it. Cost per query
+/// with the grid: the cells touched (≤ 27 when the grown radius is at most one cell) plus the
+/// items in them, independent of how many spheres are farther away; with the scan, at most 64
+/// distance tests.
 ///
 /// ```
 /// use stringnet_math::{Vec3, geometry::SphereGrid};

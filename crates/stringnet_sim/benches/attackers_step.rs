@@ -1,7 +1,8 @@
 //! Attacker sensing + policy step and attacker–net contact resolution, per attacker-step:
 //! 6 leader–follower attackers inside a closed 20-defender net (36 faces, radius 73.56 m), and
-//! 100 attackers inside a closed 200-defender net (396 faces, radius 150 m), and the same 100
-//! attackers 1 km away from that net.
+//! the same with a second, out-of-range 200-defender net 1 km away (396 more faces), 100 attackers
+//! inside a closed 200-defender net (396 faces, radius 150 m), and the same 100 attackers 1 km away
+//! from that net.
 
 // `criterion_group!` generates an undocumented `pub fn`.
 #![allow(missing_docs)]
@@ -72,8 +73,17 @@ fn bench_policies(c: &mut Criterion) {
     // attacker must not depend on the 396 faces.
     let mut far = case("100att_far_from_200def_396faces", 100, 200, 150.0, 100.0);
     far.attackers.iter_mut().for_each(|p| p.x += 1000.0);
+    // The 6 attackers in their 20-defender net, plus a second 200-defender net (396 faces) 1 km
+    // away: out of range, so the cost per attacker should stay that of the 36-face case.
+    let mut plus_far = case("6att_20def_36faces_plus_396_far_faces", 6, 20, 73.56, 25.0);
+    let other = case("other", 6, 200, 150.0, 25.0);
+    let offset = plus_far.defenders.len();
+    plus_far.defenders.extend(other.defenders.iter().map(|p| *p + Vec3::new(1000.0, 0.0, 0.0)));
+    plus_far.defender_vel.extend(&other.defender_vel);
+    plus_far.faces.extend(other.faces.iter().map(|f| f.map(|k| k + offset)));
     let cases = [
         case("6att_20def_36faces", 6, 20, 73.56, 25.0),
+        plus_far,
         case("100att_200def_396faces", 100, 200, 150.0, 100.0),
         far,
     ];

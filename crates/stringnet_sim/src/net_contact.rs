@@ -21,11 +21,14 @@
 //! corner of a face (closed triangle). A string edge that borders no face is not a barrier for a
 //! point attacker (it is crossed only on a set of measure zero).
 //!
-//! Culling: a bounding sphere per face (its six corner positions over the step), per attacker path
-//! (the segment `p0 p1`) and for the whole net, a uniform grid over the face spheres
-//! (`SphereGrid`), and a plane test (a face farther from the path's start than the step's
-//! largest motion cannot be reached); only the remaining pairs solve the cubic. The cost per
-//! attacker does not grow with faces out of reach.
+//! Culling: a bounding sphere for the whole net; a box per face (its six corner positions over the
+//! step) against the box of every attacker path, grown by what [`MAX_PASSES`] resolutions can add
+//! (each moves an attacker onto a face that met the previous box, so by at most the largest face
+//! box plus the skin), so faces out of every attacker's reach cost a few comparisons; for the
+//! rest, a bounding sphere per face and per attacker path (the segment `p0 p1`), a uniform grid
+//! over the face spheres (`SphereGrid`), and a plane test (a face farther from the path's start
+//! than the step's largest motion cannot be reached); only the remaining pairs solve the cubic.
+//! The cost does not grow with faces out of reach beyond those few comparisons.
 //!
 //! # References
 //! - Zhang, Chipade, Panagou, ACC 2021, Definition 1 (the StringNet as a physical barrier).
@@ -114,6 +117,7 @@ impl Default for NetContactParams {
 pub struct NetContactResolver {
     params: NetContactParams,
     faces: Vec<FaceCache>,
+    face_boxes: Vec<Option<(Vec3, Vec3)>>,
     spheres: Vec<(Vec3, f64)>,
     grid: SphereGrid,
     steps_since_contact: Vec<u32>,
@@ -125,6 +129,7 @@ impl NetContactResolver {
         Self {
             params,
             faces: Vec::new(),
+            face_boxes: Vec::new(),
             spheres: Vec::new(),
             grid: SphereGrid::default(),
             steps_since_contact: Vec::new(),
@@ -167,7 +172,7 @@ impl NetContactResolver {
             }
             return summary;
         }
-        self.build_face_cache(net);
+        self.build_face_cache(net, &attackers_before_m[..n_att], &positions_m[..n_att]);
         for (i, p0) in attackers_before_m.iter().enumerate().take(n_att) {
             let hits_before = summary.contacts;
             self.resolve_one(net, net_sphere, i, *p0, positions_m, velocities_mps, events, &mut summary);
@@ -177,20 +182,46 @@ impl NetContactResolver {
         summary
     }
 
-    /// Bounds of every face over the step (invalid faces get radius −1) and the face grid.
-    fn build_face_cache(&mut self, net: &NetStep<'_>) {
+    /// Bounds over the step of the faces that some attacker path may cross within the step's
+    /// passes, and the grid over them (faces naming a corner out of range are skipped).
+    fn build_face_cache(&mut self, net: &NetStep<'_>, before_m: &[Vec3], after_m: &[Vec3]) {
         self.faces.clear();
+        self.face_boxes.clear();
+        let mut largest_box_m: f64 = 0.0;
         for face in net.faces {
-            let Some((tri0, tri1)) = face_corners(net, *face) else {
-                self.faces.push(FaceCache::INVALID);
+            let bounds = face_corners(net, *face).map(|(tri0, tri1)| {
+                let lo = tri0.iter().chain(&tri1).fold(Vec3::splat(f64::INFINITY), |m, v| m.min(*v));
+                let hi = tri0.iter().chain(&tri1).fold(Vec3::splat(f64::NEG_INFINITY), |m, v| m.max(*v));
+                largest_box_m = largest_box_m.max((hi - lo).max_element());
+                (lo, hi)
+            });
+            self.face_boxes.push(bounds);
+        }
+        // A crossing point lies in both the path's box and the face's box; a resolution puts the
+        // attacker within `skin` of a face that met the box of that pass. So every path tested
+        // over the passes lies in the box of the original paths grown by passes × (largest face
+        // box + skin). The round-off margin is relative to the coordinates.
+        let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+        for p in before_m.iter().chain(after_m) {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let margin = 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
+        let grow = Vec3::splat((MAX_PASSES + 1) as f64 * (largest_box_m + self.params.skin_m) + margin);
+        let (lo, hi) = (lo - grow, hi + grow);
+        for (f, face) in net.faces.iter().enumerate() {
+            let Some((face_lo, face_hi)) = self.face_boxes[f] else { continue };
+            if face_lo.cmpgt(hi).any() || face_hi.cmplt(lo).any() {
                 continue;
-            };
+            }
+            let Some((tri0, tri1)) = face_corners(net, *face) else { continue };
             let centre = (tri0[0] + tri0[1] + tri0[2] + tri1[0] + tri1[1] + tri1[2]) / 6.0;
             let radius =
                 tri0.iter().chain(&tri1).map(|v| v.distance_squared(centre)).fold(0.0, f64::max).sqrt();
             let normal = (tri0[1] - tri0[0]).cross(tri0[2] - tri0[0]).normalize_or_zero();
             let max_disp = (0..3).map(|k| tri0[k].distance_squared(tri1[k])).fold(0.0, f64::max).sqrt();
             self.faces.push(FaceCache {
+                face: f,
                 centre,
                 radius,
                 normal,
@@ -277,11 +308,10 @@ impl NetContactResolver {
         let mut best: Option<(usize, MovingCrossing)> = None;
         let travel = p0.distance(p1);
         let margin = 1e-9 * (1.0 + p0.length());
-        self.grid.for_each_near(seg_c, seg_r, |f| {
-            let fc = &self.faces[f];
-            if fc.radius < 0.0
-                || seg_c.distance_squared(fc.centre) > (seg_r + fc.radius) * (seg_r + fc.radius)
-            {
+        self.grid.for_each_near(seg_c, seg_r, |m| {
+            let fc = &self.faces[m];
+            let f = fc.face;
+            if seg_c.distance_squared(fc.centre) > (seg_r + fc.radius) * (seg_r + fc.radius) {
                 return;
             }
             // Every point of the face moves at most `max_disp` and the attacker `travel` over the
@@ -300,22 +330,17 @@ impl NetContactResolver {
     }
 }
 
-/// Per-face bounds over one step: bounding sphere of the six corner positions, unit normal and
-/// plane offset at the start (`n̂ · x = plane_offset`; zero normal for a degenerate face), and the
-/// largest corner displacement.
+/// Per-face bounds over one step: the face's index in [`NetStep::faces`], bounding sphere of the
+/// six corner positions, unit normal and plane offset at the start (`n̂ · x = plane_offset`; zero
+/// normal for a degenerate face), and the largest corner displacement.
 #[derive(Debug, Clone, Copy)]
 struct FaceCache {
+    face: usize,
     centre: Vec3,
     radius: f64,
     normal: Vec3,
     plane_offset: f64,
     max_disp: f64,
-}
-
-impl FaceCache {
-    /// A face naming a corner out of range: never tested.
-    const INVALID: Self =
-        Self { centre: Vec3::ZERO, radius: -1.0, normal: Vec3::ZERO, plane_offset: 0.0, max_disp: 0.0 };
 }
 
 /// Centre and radius of the axis-aligned box around `points` (a bounding sphere); `None` if empty.
@@ -490,8 +515,9 @@ mod tests {
                 let cv: Vec<Vec3> = moves.iter().map(|m| *m * 100.0).collect();
                 let before = pos.clone();
                 for (i, p) in pos.iter_mut().enumerate() {
-                    // Push outward plus a per-step wobble: attackers keep pressing on the net.
-                    *p += 1.0 * p.normalize_or_zero() + attacker_moves[(step + i) % attacker_moves.len()];
+                    // Push outward plus a per-step wobble: attackers keep pressing on the net. The
+                    // push (2 m a step) reaches the net from 32 m even when the wobble pulls back.
+                    *p += 2.0 * p.normalize_or_zero() + attacker_moves[(step + i) % attacker_moves.len()];
                 }
                 let net = NetStep { corners_before_m: &c0, corners_after_m: &c1, corner_velocities_after_mps: &cv, faces: &faces };
                 let summary = resolver.resolve(&net, &before, &mut pos, &mut vel, &mut events);
@@ -507,6 +533,69 @@ mod tests {
                 c0 = c1;
             }
             prop_assert!(total > 0);
+        }
+    }
+
+    /// A flat, gently waving net of `n × n` squares of 2 m (two faces each) around the origin,
+    /// in z = `z_m` plus a wave.
+    fn wavy_sheet(n: usize, z_m: f64, phase: f64) -> Vec<Vec3> {
+        let mut v = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let (x, y) = (2.0 * i as f64 - n as f64, 2.0 * j as f64 - n as f64);
+                v.push(Vec3::new(x, y, z_m + 0.3 * (0.2 * x + phase).sin() * (0.15 * y).cos()));
+            }
+        }
+        v
+    }
+
+    fn sheet_faces(n: usize) -> Vec<[usize; 3]> {
+        let id = |i: usize, j: usize| j * (n + 1) + i;
+        (0..n)
+            .flat_map(|j| {
+                (0..n).flat_map(move |i| {
+                    [[id(i, j), id(i + 1, j), id(i + 1, j + 1)], [id(i, j), id(i + 1, j + 1), id(i, j + 1)]]
+                })
+            })
+            .collect()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// Claim (culling is conservative): on a large net of which most faces are far from every
+        /// attacker (and so skipped before any bound is built), resolved paths still cross no face
+        /// of the whole net (checked against every face), and each attacker heading through is
+        /// stopped.
+        #[test]
+        fn culling_far_faces_never_lets_a_crossing_through(
+            xy in prop::collection::vec((-35.0..35.0f64, -35.0..35.0f64), 1..6),
+            drop_m in 1.0..3.0f64,
+            lift_m in 0.0..1.5f64,
+            side in -1.0..1.0f64,
+        ) {
+            let n = 40;
+            let faces = sheet_faces(n);
+            let c0 = wavy_sheet(n, 0.0, 0.0);
+            let c1 = wavy_sheet(n, lift_m, 0.3);
+            let cv: Vec<Vec3> = c0.iter().zip(&c1).map(|(a, b)| (*b - *a) * 100.0).collect();
+            let net = NetStep { corners_before_m: &c0, corners_after_m: &c1, corner_velocities_after_mps: &cv, faces: &faces };
+            // Clustered attackers (the box is small next to the 80 m sheet) just above the sheet.
+            let base = Vec3::new(side * 20.0, -side * 15.0, 0.0);
+            let before: Vec<Vec3> = xy.iter().map(|(x, y)| base + Vec3::new(0.1 * x, 0.1 * y, 0.5)).collect();
+            let mut pos: Vec<Vec3> = before.iter().map(|p| *p - Vec3::new(0.3, 0.1, drop_m)).collect();
+            let mut vel = vec![Vec3::new(-30.0, -10.0, -100.0 * drop_m); before.len()];
+            let mut events = Vec::new();
+            let mut resolver = NetContactResolver::new(NetContactParams::default());
+            let summary = resolver.resolve(&net, &before, &mut pos, &mut vel, &mut events);
+            prop_assert_eq!(summary.unresolved, 0);
+            prop_assert!(summary.contacts >= before.len());
+            for (p0, p1) in before.iter().zip(&pos) {
+                for [j, k, l] in &faces {
+                    let hit = point_crosses_moving_triangle(*p0, *p1, [c0[*j], c0[*k], c0[*l]], [c1[*j], c1[*k], c1[*l]]);
+                    prop_assert!(hit.is_none(), "crossing left: {:?}", hit);
+                }
+            }
+            prop_assert!(resolver.faces.len() < faces.len() / 4, "{} of {} faces kept", resolver.faces.len(), faces.len());
         }
     }
 

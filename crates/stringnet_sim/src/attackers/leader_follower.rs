@@ -23,10 +23,12 @@
 //! 5. **Drag compensation** `+C_D |v| v`, then saturation at `ū_a`.
 //!
 //! Culling: a defender or face farther than its term's reach (`min(sensing radius, blending
-//! outer radius)`) contributes exactly 0 and is skipped: defenders by squared distance, faces
-//! through a uniform grid over their bounding spheres (`SphereGrid`), then by sphere and plane
-//! lower bounds against the k-th nearest found so far, so closest points are computed for few
-//! faces.
+//! outer radius)`) contributes exactly 0 and is skipped: defenders by squared distance; faces
+//! first by their corner box against the attackers' box grown by the reach (a few comparisons per
+//! face and step, so faces out of every attacker's reach cost almost nothing), then through a
+//! uniform grid over the remaining faces' bounding spheres (`SphereGrid`), then by sphere and
+//! plane lower bounds against the k-th nearest found so far, so closest points are computed for
+//! few faces.
 //!
 //! Not ported (decisions): [CODE]'s herding-phase simplification (repulsion of the swarm centre
 //! from the two nearest strings), the leader's extra short-range repulsion from defenders
@@ -251,18 +253,15 @@ impl LeaderFollowerParams {
     }
 }
 
-/// Distance bounds of one attached face: bounding sphere and plane `n̂ · x = plane_offset`.
+/// Distance bounds of one attached face within reach of the swarm: its index in
+/// [`AttackerView::net_faces`], bounding sphere and plane `n̂ · x = plane_offset`.
 #[derive(Debug, Clone, Copy)]
 struct FaceBound {
+    face: usize,
     centre: Vec3,
     radius: f64,
     normal: Vec3,
     plane_offset: f64,
-}
-
-impl FaceBound {
-    /// A face naming a defender out of range: never considered.
-    const INVALID: Self = Self { centre: Vec3::ZERO, radius: -1.0, normal: Vec3::ZERO, plane_offset: 0.0 };
 }
 
 /// A neighbour link of the formation graph.
@@ -380,17 +379,34 @@ impl LeaderFollower {
         u
     }
 
-    /// Bounds of the attached faces (bounding sphere and plane); radius −1 for invalid faces.
+    /// Reach of the net term: faces farther than this from an attacker contribute exactly 0.
+    fn net_range_m(&self) -> f64 {
+        self.params.raw.net_sensing_radius_m.min(self.params.net.blend_outer_m)
+    }
+
+    /// Bounds (bounding sphere and plane) of the attached faces that may be within reach of some
+    /// attacker, and the grid over them. A face whose corner box misses the attackers' box grown
+    /// by the reach is out of every attacker's reach (its closest point would lie in both boxes);
+    /// faces naming a defender out of range are skipped.
     fn build_face_bounds(&mut self, view: &AttackerView<'_>) {
         self.face_bounds.clear();
-        for face in view.net_faces {
-            let bound = face_corners(view, *face).map_or(FaceBound::INVALID, |[a, b, c]| {
-                let centre = (a + b + c) / 3.0;
-                let radius = centre.distance(a).max(centre.distance(b)).max(centre.distance(c));
-                let normal = (b - a).cross(c - a).normalize_or_zero();
-                FaceBound { centre, radius, normal, plane_offset: normal.dot(a) }
-            });
-            self.face_bounds.push(bound);
+        let reach = Vec3::splat(self.net_range_m());
+        let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+        for r in view.positions_m {
+            lo = lo.min(*r);
+            hi = hi.max(*r);
+        }
+        // (`min`/`max` skip a NaN position; such an attacker senses no face: `for_each_near`.)
+        let (lo, hi) = (lo - reach, hi + reach);
+        for (f, face) in view.net_faces.iter().enumerate() {
+            let Some([a, b, c]) = face_corners(view, *face) else { continue };
+            if a.min(b).min(c).cmpgt(hi).any() || a.max(b).max(c).cmplt(lo).any() {
+                continue;
+            }
+            let centre = (a + b + c) / 3.0;
+            let radius = centre.distance(a).max(centre.distance(b)).max(centre.distance(c));
+            let normal = (b - a).cross(c - a).normalize_or_zero();
+            self.face_bounds.push(FaceBound { face: f, centre, radius, normal, plane_offset: normal.dot(a) });
         }
         self.face_spheres.clear();
         self.face_spheres.extend(self.face_bounds.iter().map(|b| (b.centre, b.radius)));
@@ -402,15 +418,16 @@ impl LeaderFollower {
     fn net_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
         let k = self.params.raw.net_faces_considered;
-        let range = self.params.raw.net_sensing_radius_m.min(self.params.net.blend_outer_m);
+        let range = self.net_range_m();
         // The k nearest (distance, β position, β velocity), sorted by distance.
         let mut best = [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED];
         let mut count = 0;
-        self.face_grid.for_each_near(ri, range, |f| {
-            let (face, fb) = (view.net_faces[f], &self.face_bounds[f]);
+        self.face_grid.for_each_near(ri, range, |m| {
+            let fb = &self.face_bounds[m];
+            let face = view.net_faces[fb.face];
             // Lower bounds of the distance to the face: its bounding sphere and its plane.
             let bound = (ri.distance(fb.centre) - fb.radius).max((fb.normal.dot(ri) - fb.plane_offset).abs());
-            if fb.radius < 0.0 || bound >= range.min(best[k - 1].0) {
+            if bound >= range.min(best[k - 1].0) {
                 return;
             }
             let Some([a, b, c]) = face_corners(view, face) else { return };
@@ -552,6 +569,66 @@ mod tests {
         let d = [Vec3::new(200.0, 0.0, 300.0)];
         pol.commands(&view(&r, &v, &d, &[Vec3::ZERO], &[], true), &mut u);
         assert_eq!(u[0], Vec3::ZERO);
+    }
+
+    /// The net term by brute force: every face's closest point, the k nearest within reach.
+    fn net_term_brute_force(pol: &LeaderFollower, view: &AttackerView<'_>, i: usize) -> Vec3 {
+        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
+        let mut hits: Vec<(f64, Vec3, Vec3)> = view
+            .net_faces
+            .iter()
+            .map(|face| {
+                let [a, b, c] = face_corners(view, *face).unwrap();
+                let (x, w) = closest_point_on_triangle(ri, a, b, c);
+                let dv = view.defender_velocities_mps;
+                (ri.distance(x), x, w[0] * dv[face[0]] + w[1] * dv[face[1]] + w[2] * dv[face[2]])
+            })
+            .filter(|h| h.0 < pol.net_range_m())
+            .collect();
+        hits.sort_by(|a, b| a.0.total_cmp(&b.0));
+        hits.truncate(pol.params.raw.net_faces_considered);
+        hits.iter()
+            .fold(Vec3::ZERO, |acc, (_, x, vx)| acc + avoidance_accel(ri, vi, *x, *vx, &pol.params.net))
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        /// Claim (culling is exact): with faces culled by the swarm box, the grid and the distance
+        /// bounds, the net term equals the brute-force k-nearest-faces sum, for a net near the
+        /// swarm (in and out of reach) plus a second net far away, each attacker on its own.
+        #[test]
+        fn culled_net_term_equals_brute_force(
+            offsets in proptest::collection::vec((-150.0..150.0f64, -150.0..150.0f64, -150.0..150.0f64), 1..12),
+            k in 1..=3usize,
+            far_m in 100.0..2000.0f64,
+        ) {
+            let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+            let sphere = |n: usize, radius: f64, centre: Vec3| -> Vec<Vec3> {
+                (0..n).map(|j| {
+                    let z = 1.0 - 2.0 * (j as f64 + 0.5) / n as f64;
+                    let rho = (1.0 - z * z).sqrt();
+                    centre + radius * Vec3::new(rho * (golden * j as f64).cos(), rho * (golden * j as f64).sin(), z)
+                }).collect()
+            };
+            let mut d = sphere(20, 70.0, Vec3::ZERO);
+            let mut faces = stringnet_math::mesh::closed_net_from_hull(&d).unwrap().faces;
+            let far = sphere(80, 100.0, Vec3::new(far_m + 170.0, 0.0, 0.0));
+            let far_faces = stringnet_math::mesh::closed_net_from_hull(&far).unwrap().faces;
+            faces.extend(far_faces.iter().map(|f| f.map(|m| m + d.len())));
+            d.extend(far);
+            let dv: Vec<Vec3> = (0..d.len()).map(|j| Vec3::new((j % 3) as f64, -1.0, 0.5 * (j % 5) as f64)).collect();
+            let r: Vec<Vec3> = offsets.iter().map(|(x, y, z)| Vec3::new(*x, *y, *z)).collect();
+            let v: Vec<Vec3> = (0..r.len()).map(|j| Vec3::new(1.0, (j % 4) as f64, -2.0)).collect();
+            let p = LeaderFollowerParams { net_faces_considered: k, ..LeaderFollowerParams::default() };
+            let mut pol = LeaderFollower::new(&p.check().unwrap(), limits(), &r);
+            let view = view(&r, &v, &d, &dv, &faces, true);
+            pol.build_face_bounds(&view);
+            for i in 0..r.len() {
+                let fast = pol.net_term(&view, i);
+                let slow = net_term_brute_force(&pol, &view, i);
+                proptest::prop_assert!((fast - slow).length() <= 1e-12 * (1.0 + slow.length()), "{fast} vs {slow}");
+            }
+        }
     }
 
     #[test]

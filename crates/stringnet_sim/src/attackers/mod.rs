@@ -154,6 +154,36 @@ mod tests {
         let e = AttackerModel::StraightToGoal(StraightToGoalParams { velocity_gain_per_s: -2.0 }).check();
         assert_eq!(e.unwrap_err().field, "velocity_gain_per_s");
         assert!(AttackerModel::default().check().is_ok());
+        // Every numeric field, through the scenario's own TOML path: −1 is rejected naming that
+        // field (gains, radii, distances); 0 is rejected for the radii that must be > 0.
+        let defaults = toml::Value::try_from(LeaderFollowerParams::default()).unwrap();
+        let table = defaults.as_table().unwrap();
+        let must_be_positive = [
+            "sensing_radius_m",
+            "net_sensing_radius_m",
+            "neighbour_radius_m",
+            "potential_clip",
+            "defender_blend_outer_m",
+            "net_blend_outer_m",
+            "separation_blend_outer_m",
+        ];
+        let mut floats = 0;
+        for (key, value) in table {
+            if !value.is_float() {
+                continue;
+            }
+            floats += 1;
+            let bad_values: &[f64] =
+                if must_be_positive.contains(&key.as_str()) { &[-1.0, 0.0] } else { &[-1.0] };
+            for bad in bad_values {
+                let mut t = table.clone();
+                t.insert(key.clone(), toml::Value::Float(*bad));
+                let p: LeaderFollowerParams = toml::Value::Table(t).try_into().unwrap();
+                let e = AttackerModel::LeaderFollower(p).check().unwrap_err();
+                assert_eq!(e.field, *key, "{key} = {bad}: {e}");
+            }
+        }
+        assert_eq!(floats, 23);
         assert!(
             AttackerModel::LeaderFollower(LeaderFollowerParams::default())
                 .check()
