@@ -332,27 +332,8 @@ impl Formations {
 mod tests {
     use super::*;
     use crate::mesh::validate_closed_net;
+    use crate::test_support::random_unit_points;
     use proptest::prelude::*;
-    use rand::{Rng, SeedableRng};
-    use rand_chacha::ChaCha8Rng;
-
-    fn random_unit_points(n: usize, seed: u64) -> Vec<Vec3> {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        (0..n)
-            .map(|_| {
-                loop {
-                    let v = Vec3::new(
-                        rng.random_range(-1.0..1.0),
-                        rng.random_range(-1.0..1.0),
-                        rng.random_range(-1.0..1.0),
-                    );
-                    if v.length() > 0.1 && v.length() < 1.0 {
-                        break v.normalize();
-                    }
-                }
-            })
-            .collect()
-    }
 
     fn edge_len(p: &[Vec3], [j, k]: [usize; 2]) -> f64 {
         p[j].distance(p[k])

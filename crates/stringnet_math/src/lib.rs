@@ -17,6 +17,8 @@ pub mod min_defenders;
 #[cfg(feature = "miqp")]
 pub mod miqp;
 pub mod param;
+#[cfg(test)]
+mod test_support;
 pub mod thomson;
 pub mod time_optimal;
 

@@ -532,9 +532,8 @@ pub fn validate_open_net(net: &NetTopology, n_vertices: usize) -> Result<(), Mes
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::random_unit_points;
     use proptest::prelude::*;
-    use rand::{Rng, SeedableRng};
-    use rand_chacha::ChaCha8Rng;
 
     fn cube() -> Vec<Vec3> {
         let mut p = Vec::new();
@@ -571,24 +570,6 @@ mod tests {
                     + if top { 0.0 } else { std::f64::consts::FRAC_PI_4 };
                 let r: f64 = 1.0 - h * h;
                 Vec3::new(r.sqrt() * a.cos(), r.sqrt() * a.sin(), if top { h } else { -h })
-            })
-            .collect()
-    }
-
-    fn random_sphere_points(n: usize, seed: u64) -> Vec<Vec3> {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        (0..n)
-            .map(|_| {
-                loop {
-                    let v = Vec3::new(
-                        rng.random_range(-1.0..1.0),
-                        rng.random_range(-1.0..1.0),
-                        rng.random_range(-1.0..1.0),
-                    );
-                    if v.length() > 0.1 && v.length() < 1.0 {
-                        break v.normalize();
-                    }
-                }
             })
             .collect()
     }
@@ -672,7 +653,7 @@ mod tests {
     #[test]
     fn random_sphere_points_give_valid_closed_nets() {
         for (seed, n) in (4..120).enumerate() {
-            let points = random_sphere_points(n, seed as u64);
+            let points = random_unit_points(n, seed as u64);
             let net = closed_net_from_hull(&points).unwrap();
             assert_eq!(net.edges.len(), 3 * n - 6, "n = {n}");
             assert_eq!(net.faces.len(), 2 * n - 4, "n = {n}");
@@ -751,7 +732,7 @@ mod tests {
         #![proptest_config(ProptestConfig::with_cases(64))]
         #[test]
         fn hull_of_points_on_a_sphere_is_a_genus0_closed_net(n in 4usize..200, seed in any::<u64>()) {
-            let points = random_sphere_points(n, seed);
+            let points = random_unit_points(n, seed);
             let net = closed_net_from_hull(&points).unwrap();
             prop_assert_eq!(net.edges.len(), 3 * n - 6);
             prop_assert_eq!(net.faces.len(), 2 * n - 4);
