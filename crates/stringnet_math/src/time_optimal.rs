@@ -223,9 +223,9 @@ mod tests {
 
     #[test]
     fn published_values() {
-        // Digest §6 / §12: ū = 21.02, C_D = 0.2.
-        for (d, t) in [(1.0, 0.4368), (10.0, 1.523), (50.0, 5.429)] {
-            assert!((rest_to_rest_time_s(d, 21.02, 0.2) - t).abs() < 6e-4, "d = {d}");
+        // Digest §6 / §12: ū = 21.02, C_D = 0.2; within half a unit of the last published digit.
+        for (d, t, half_ulp) in [(1.0, 0.4368, 5e-5), (10.0, 1.523, 5e-4), (50.0, 5.429, 5e-4)] {
+            assert!((rest_to_rest_time_s(d, 21.02, 0.2) - t).abs() < half_ulp, "d = {d}");
         }
     }
 
@@ -283,8 +283,10 @@ mod tests {
     fn bang_bang_integration_reaches_d_at_rest_at_t() {
         // Independent check of T(d), the switch point and the profile: integrate +ū until the
         // switch time and −ū until T with RK4 at dt = 0.01 s (steps split at the switch). The
-        // RK4 error is O(dt⁴) ≈ 4e-8 m here (observed, every d); the tolerance is 1e-6 m and m/s.
-        let (u, cd, dt) = (21.02, 0.2, 0.01);
+        // RK4 error is O(dt⁴) ≈ 4e-8 m here (observed, every d); the tolerance is 100 dt⁴ =
+        // 1e-6 m and m/s.
+        let (u, cd, dt) = (21.02, 0.2, 0.01_f64);
+        let tol = 100.0 * dt.powi(4);
         for d in [1.0, 50.0, 92.0, 95.0, 300.0, 2000.0] {
             let p = RestToRestProfile::new(d, u, cd).unwrap();
             let sw = p.switch_point();
@@ -296,11 +298,11 @@ mod tests {
                 worst = worst.max((s - x).abs()).max((sv - v).abs());
             };
             let (x, v) = integrate((0.0, 0.0), u, cd, (0.0, sw.time_s), dt, &mut check);
-            assert!((x - sw.distance_m).abs() < 1e-6 && (v - sw.speed_mps).abs() < 1e-6, "d = {d}");
+            assert!((x - sw.distance_m).abs() < tol && (v - sw.speed_mps).abs() < tol, "d = {d}");
             let (x, v) = integrate((x, v), -u, cd, (sw.time_s, t_end), dt, &mut check);
-            assert!((x - d).abs() < 1e-6, "d = {d}: reached {x}");
-            assert!(v.abs() < 1e-6, "d = {d}: v(T) = {v}");
-            assert!(worst < 1e-6, "d = {d}: profile off the integrated trajectory by {worst}");
+            assert!((x - d).abs() < tol, "d = {d}: reached {x}");
+            assert!(v.abs() < tol, "d = {d}: v(T) = {v}");
+            assert!(worst < tol, "d = {d}: profile off the integrated trajectory by {worst}");
         }
     }
 

@@ -4,7 +4,9 @@
 //! **Finite-time bounded tracker** (gathering, seeking, herding), reference `(ξ, η, η̇)`,
 //! `r̃ = r − ξ`, `ṽ = v − η`, `p = r̃ + sig^{2−α2}(ṽ) / (k0 (2 − α2))`, `α1 = α2 / (2 − α2)`:
 //!
-//! `u = Ω_ū_d[ (η̇ + C_D|η|η) + Ω_ū1(−k0 sig^α1(p) + u_col) + Ω_ū2(−k0 sig^α2(ṽ) + C_D(|v|v − |η|η)) ]`.
+//! `u = Ω_ū_d[ (η̇ + C_D|η|η) + Ω_ū1(−k0 sig^α1(p) + u_col) + Ω_ū2(−k0 sig^α2(ṽ) + C_D(|v|v − |η|η)) ]`
+//! with `u_col` inside `Ω_ū1` as in [TRO] ([`AvoidancePlacement::InsideFeedback`]); by default it
+//! goes in front instead ([`AvoidancePlacement::Priority`]).
 //!
 //! The reference's own drag sits outside the saturations (SPEC: with it inside `Ω_ū2` a defender
 //! cannot hold more than `sqrt(ū2/C_D)`); while `Ω_ū2` is not saturated the drag is cancelled
@@ -13,7 +15,8 @@
 //! ([TRO] Assumption 4a); the outer `Ω_ū_d` is only a last guard.
 //!
 //! **Enclosing PD** ([TRO] eqs. 20–21), same arrangement:
-//! `u = Ω_ū_d[ (η̇ + C_D|η|η) + Ω_e1(−k1 r̃ + u_col) + Ω_e2(−k2 ṽ + C_D(|v|v − |η|η)) ]`.
+//! `u = Ω_ū_d[ (η̇ + C_D|η|η) + Ω_e1(−k1 r̃ + u_col) + Ω_e2(−k2 ṽ + C_D(|v|v − |η|η)) ]`,
+//! `u_col` placed per [`AvoidancePlacement`] as for the tracker.
 //!
 //! # References
 //! - Chipade, Panagou, *Multi-agent planning and control for swarm herding in 2D obstacle
@@ -338,7 +341,8 @@ impl EnclosingPd {
         self
     }
 
-    /// The command [m/s²; world], `|u| ≤ ū_d`.
+    /// The command [m/s²; world], with `avoidance_accel_mps2` (`u_col`) entering per the PD's
+    /// [`AvoidancePlacement`]; `|u| ≤ ū_d` always.
     #[inline]
     pub fn command(
         &self,
@@ -350,13 +354,19 @@ impl EnclosingPd {
         let cd = self.drag_coeff;
         let eta_drag = cd * reference.velocity_mps.length() * reference.velocity_mps;
         let own_drag = cd * velocity_mps.length() * velocity_mps;
-        let u1 =
-            saturate(-self.k1 * (position_m - reference.position_m) + avoidance_accel_mps2, self.u1_max_mps2);
         let u2 = saturate(
             -self.k2 * (velocity_mps - reference.velocity_mps) + own_drag - eta_drag,
             self.u2_max_mps2,
         );
-        saturate(reference.accel_mps2 + eta_drag + u1 + u2, self.max_accel_mps2)
+        combine(
+            self.avoidance,
+            reference.accel_mps2 + eta_drag,
+            -self.k1 * (position_m - reference.position_m),
+            self.u1_max_mps2,
+            u2,
+            avoidance_accel_mps2,
+            self.max_accel_mps2,
+        )
     }
 }
 
@@ -491,12 +501,35 @@ mod tests {
     }
 
     #[test]
+    fn enclosing_pd_avoidance_placements() {
+        let d = defender();
+        let a = EnclosingPd::spec_default(&d).unwrap();
+        let b = a.with_avoidance_placement(AvoidancePlacement::InsideFeedback);
+        let slot = Reference {
+            position_m: Vec3::new(3.0, 1.0, -2.0),
+            velocity_mps: Vec3::new(4.0, -3.0, 2.0),
+            accel_mps2: Vec3::new(0.5, 0.2, -0.1),
+        };
+        let (p, v) = (Vec3::new(2.0, 4.0, -1.0), Vec3::new(1.0, -1.0, 0.5));
+        assert_eq!(a.command(p, v, &slot, Vec3::ZERO), b.command(p, v, &slot, Vec3::ZERO));
+        // Priority: a push of ū_d or more is applied whole; inside Ω_e1 it is capped at 0.3 ū_d.
+        let push = Vec3::new(0.0, 0.0, 30.0);
+        let u = a.command(p, v, &slot, push);
+        assert!((u - push.normalize() * 21.0).length() < 1e-9);
+        // Inside Ω_e1 the push replaces the position term within the same 0.3 ū_d cap.
+        let (u_b, u_b0) = (b.command(p, v, &slot, push), b.command(p, v, &slot, Vec3::ZERO));
+        assert!(u_b.length() <= 21.0 * (1.0 + 1e-12) && (u_b - u_b0).length() <= 2.0 * 0.3 * 21.0 + 1e-9);
+        assert!(u_b.z < 0.6 * 21.0);
+    }
+
+    #[test]
     fn crossing_defenders_keep_their_safety_distance() {
         // Two defenders on 300 m legs through the same point, with defender–defender avoidance
         // (`AvoidanceParams::defender_default`, priority placement): perpendicular legs reaching
         // the crossing together (exactly symmetric), one 0.2 s late, 0.3 m apart in height,
-        // head-on 1 m apart and exactly head-on. They stay ≥ 3 m apart (centres; bodies of
-        // radius 0.5 m touch at 1 m) and both still reach their goals.
+        // head-on 1 m apart, exactly head-on, crossing at 30° and at 150° (0.5 s late) and a
+        // vertical leg. They stay ≥ 3 m apart (centres; bodies of radius 0.5 m touch at 1 m;
+        // observed minimum 3.97 m, head-on 1 m apart) and both still reach their goals.
         let d = defender();
         let dt = TimeStep::new(0.01).unwrap();
         let tracker = FiniteTimeTracker::spec_default(&d).unwrap();
@@ -512,6 +545,9 @@ mod tests {
             leg([0.0, -150.0, 0.3], [0.0, 150.0, 0.3], 0.0),
             leg([150.0, 1.0, 0.0], [-150.0, 1.0, 0.0], 0.0),
             leg([150.0, 0.0, 0.0], [-150.0, 0.0, 0.0], 0.0),
+            leg([-130.0, -75.0, 0.0], [130.0, 75.0, 0.0], 0.0),
+            leg([130.0, -75.0, 0.0], [-130.0, 75.0, 0.0], 0.5),
+            leg([0.0, 0.0, -150.0], [0.0, 0.0, 150.0], 0.0),
         ];
         for (k, other) in cases.into_iter().enumerate() {
             let legs = [east, other];

@@ -233,10 +233,10 @@ mod tests {
         assert!((fd_v - refs[1].velocity_mps).length() < 1e-4, "{fd_v} vs {}", refs[1].velocity_mps);
         assert!((fd_a - refs[1].accel_mps2).length() < 1e-4, "{fd_a} vs {}", refs[1].accel_mps2);
         assert!((fd_a2 - refs[1].accel_mps2).length() < 1e-3);
-        assert_eq!(
-            refs[1].position_m,
-            body.slot_position(slot) - (body.slot_position(slot) - refs[1].position_m)
-        );
+        assert_eq!(body.slot_kinematics(slot).position_m, body.slot_position(slot));
+        // Dropping R(q) (the paper's eq. 9 as printed) would miss by metres per second here.
+        let unrotated = body.velocity_mps + body.omega_body_radps.cross(slot);
+        assert!((unrotated - body.slot_kinematics(slot).velocity_mps).length() > 0.5);
     }
 
     #[test]
