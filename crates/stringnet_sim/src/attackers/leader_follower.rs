@@ -632,6 +632,28 @@ mod tests {
     }
 
     #[test]
+    fn nothing_beyond_the_sensing_radii_is_felt() {
+        // Sensing radii below the blending range (66.2 m): they, not the blending, cut off.
+        let p =
+            LeaderFollowerParams { sensing_radius_m: 30.0, net_sensing_radius_m: 30.0, ..Default::default() };
+        let r = vec![Vec3::ZERO];
+        let v = vec![Vec3::ZERO];
+        let mut pol = LeaderFollower::new(&p.check().unwrap(), limits(), &r);
+        let mut u = vec![Vec3::ZERO];
+        let push = |pol: &mut LeaderFollower, d: &[Vec3], faces: &[[usize; 3]], u: &mut Vec<Vec3>| {
+            pol.commands(&view(&r, &v, d, &vec![Vec3::ZERO; d.len()], faces, true), u);
+            u[0]
+        };
+        assert!(push(&mut pol, &[Vec3::new(25.0, 0.0, 0.0)], &[], &mut u).x < 0.0);
+        assert_eq!(push(&mut pol, &[Vec3::new(35.0, 0.0, 0.0)], &[], &mut u), Vec3::ZERO);
+        // A large face 25 m / 35 m below, its corners (defenders) 100 m away.
+        let face =
+            |z: f64| [Vec3::new(-100.0, -60.0, z), Vec3::new(100.0, -60.0, z), Vec3::new(0.0, 100.0, z)];
+        assert!(push(&mut pol, &face(-25.0), &[[0, 1, 2]], &mut u).z > 0.0);
+        assert_eq!(push(&mut pol, &face(-35.0), &[[0, 1, 2]], &mut u), Vec3::ZERO);
+    }
+
+    #[test]
     fn only_the_nearest_face_acts_by_default() {
         let checked = LeaderFollowerParams::default().check().unwrap();
         let r = vec![Vec3::ZERO];
