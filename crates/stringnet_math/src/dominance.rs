@@ -34,7 +34,7 @@
 //! `v̄_a T' |ϱ̃'| < 1`). Otherwise (attackers faster than the defenders' mean speed, or a bimodal
 //! `f` when the plane radius is tiny and a defender is near the ray) the same slope bounds give a
 //! lower bound of `f` on every sub-interval, and a branch and bound splits the interval of least
-//! bound until the best value found is within `1e-9 (1 + f)` of every bound: the global minimum,
+//! bound until the best value found is within `1e-10 m + 1e-13 f` of every bound: the global minimum,
 //! not a local one, and every evaluation inside `[ρ_p, R*]`. Lemma 2 (local convexity of `f` at
 //! `R*`) holds, and is tested, but the minimiser of `f` is not `R*` (there `f' = 1`), so nothing
 //! here relies on descent from `R*`.
@@ -392,7 +392,7 @@ pub struct EstimatedBoundary {
 }
 
 /// `∂Dom_est` along `direction` (eq. 16) for `defenders` relative to `P`. See the module docs for
-/// the method; the minimum is certified to `1e-9 (1 + R̲_ac)` in `f`.
+/// the method; the minimum is certified to `1e-10 m + 1e-13 R̲_ac` in `f`.
 ///
 /// ```
 /// use stringnet_math::{Vec3, dominance::*, time_optimal::rest_to_rest_time_s};
@@ -482,7 +482,7 @@ const MAX_F_EVALUATIONS: usize = 400;
 /// increases to 0 and `T'` decreases, so `f' = 1 + v̄_a T'(ϱ̃ + ρ_sn,p) ϱ̃'` lies in `[L, U]` with
 /// `L = 1 + v̄_a T'(ϱ̃(b) + ρ_sn,p) ϱ̃'(a)` and `U = 1 + v̄_a T'(ϱ̃(a) + ρ_sn,p) ϱ̃'(b)`; then
 /// `f ≥ max(f(a) + L (R − a), f(b) − U (b − R))` on `[a, b]`. The interval of least bound is split
-/// at its midpoint until the best value is within `1e-9 (1 + f)` of every bound.
+/// at its midpoint until the best value is within `1e-10 m + 1e-13 f` of every bound.
 fn minimise_f_below_r_star(
     ray: &RayGeometry,
     params: &DominanceParams,
@@ -528,7 +528,7 @@ fn minimise_f_below_r_star(
     let (lo, hi) = (at(rho_p, true), at(r_star, false));
     let mut best = if hi.f_m < lo.f_m { hi } else { lo };
     let mut evaluations = 2;
-    let tol = |f: f64| 1e-9 * (1.0 + f.abs());
+    let tol = |f: f64| 1e-10 + 1e-13 * f.abs();
     let mut heap = BinaryHeap::from([FInterval { lower_m: lower(lo, hi), a: lo, b: hi }]);
     while let Some(iv) = heap.pop() {
         if iv.lower_m >= best.f_m - tol(best.f_m) || evaluations >= MAX_F_EVALUATIONS {
@@ -1114,7 +1114,7 @@ mod tests {
             let grid_min =
                 (0..=n).map(|i| f_on_ray(&ray, &p, 40.0 + h * i as f64)).fold(f64::INFINITY, f64::min);
             assert!(grid_min < f_lo - 0.03, "not bimodal: {grid_min} vs f(ρ_p) = {f_lo}");
-            assert!(e.boundary_m <= grid_min + 1e-9 * (1.0 + grid_min), "{e:?} vs grid {grid_min}");
+            assert!(e.boundary_m <= grid_min + 1e-9, "{e:?} vs grid {grid_min}");
             assert!(e.boundary_m >= grid_min - 1e-3 && e.centre_m > along_m - 1.5, "{e:?}");
         }
     }
@@ -1140,7 +1140,7 @@ mod tests {
             let n = 20_000;
             let h = (hi - 40.0) / n as f64;
             let grid_min = (0..=n).map(|i| f_on_ray(&ray, &p, 40.0 + h * i as f64)).fold(f64::INFINITY, f64::min);
-            prop_assert!(e.boundary_m <= grid_min + 1e-9 * (1.0 + grid_min), "{e:?} vs grid {grid_min}");
+            prop_assert!(e.boundary_m <= grid_min + 1e-9, "{e:?} vs grid {grid_min}");
             prop_assert!((f_on_ray(&ray, &p, e.centre_m) - e.boundary_m).abs() < 1e-9);
         }
     }
