@@ -389,6 +389,9 @@ pub struct EstimatedBoundary {
     pub centre_m: f64,
     /// `R* = argmin ϱ̃_δ` \[m\], the point of Lemma 2.
     pub smooth_max_minimiser_m: f64,
+    /// Number of evaluations of `f` (1 or 2 in the common case that `f` increases on `(ρ_p, ∞)`;
+    /// at most 400).
+    pub evaluations: usize,
 }
 
 /// `∂Dom_est` along `direction` (eq. 16) for `defenders` relative to `P`. See the module docs for
@@ -431,10 +434,15 @@ fn estimate_on_ray(ray: &RayGeometry, params: &DominanceParams) -> EstimatedBoun
     if r_star <= rho_p {
         // f increases on [R*, ∞) ⊇ (ρ_p, ∞).
         let boundary_m = f_on_ray(ray, params, rho_p);
-        return EstimatedBoundary { boundary_m, centre_m: rho_p, smooth_max_minimiser_m: r_star };
+        return EstimatedBoundary {
+            boundary_m,
+            centre_m: rho_p,
+            smooth_max_minimiser_m: r_star,
+            evaluations: 1,
+        };
     }
-    let (best, _) = minimise_f_below_r_star(ray, params, rho_p, r_star);
-    EstimatedBoundary { boundary_m: best.1, centre_m: best.0, smooth_max_minimiser_m: r_star }
+    let ((centre_m, boundary_m), evaluations) = minimise_f_below_r_star(ray, params, rho_p, r_star);
+    EstimatedBoundary { boundary_m, centre_m, smooth_max_minimiser_m: r_star, evaluations }
 }
 
 /// `(R, f, ϱ̃, ϱ̃')` at one point of `[ρ_p, R*]`.
@@ -1116,6 +1124,7 @@ mod tests {
             assert!(grid_min < f_lo - 0.03, "not bimodal: {grid_min} vs f(ρ_p) = {f_lo}");
             assert!(e.boundary_m <= grid_min + 1e-9, "{e:?} vs grid {grid_min}");
             assert!(e.boundary_m >= grid_min - 1e-3 && e.centre_m > along_m - 1.5, "{e:?}");
+            assert!(e.evaluations < MAX_F_EVALUATIONS, "{e:?}");
         }
     }
 
@@ -1181,6 +1190,11 @@ mod tests {
         assert!(est(Vec3::X) < est(-Vec3::X));
         assert!(tru(Vec3::X) < tru(-Vec3::X));
         assert!(tru(Vec3::X) <= est(Vec3::X) && tru(-Vec3::X) <= est(-Vec3::X));
+        // The common case: f increases on (ρ_p, ∞), certified with at most two evaluations.
+        for u in fibonacci_directions(200).unwrap() {
+            let e = estimated_boundary(u, &d, &p).unwrap();
+            assert!(e.evaluations <= 2 && e.centre_m == 40.0, "{u:?}: {e:?}");
+        }
     }
 
     #[test]
