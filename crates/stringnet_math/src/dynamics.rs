@@ -127,9 +127,10 @@ pub fn saturate(g: Vec3, limit: f64) -> Vec3 {
 /// ```
 #[inline]
 pub fn sig(x: Vec3, alpha: f64) -> Vec3 {
-    let n = x.length();
-    // exp(a ln n) costs ~100 instructions against ~125 for powf (glibc, callgrind).
-    if n < SNAP_SPEED_MPS { Vec3::ZERO } else { x * ((alpha - 1.0) * n.ln()).exp() }
+    let n2 = x.length_squared();
+    // |x|^(α−1) = exp((α−1)/2 · ln |x|²): no square root, and exp(a ln n) costs ~100
+    // instructions against ~125 for powf (glibc, callgrind).
+    if n2 < SNAP_SPEED_MPS * SNAP_SPEED_MPS { Vec3::ZERO } else { x * (0.5 * (alpha - 1.0) * n2.ln()).exp() }
 }
 
 /// Drag acceleration `−C_D |v| v` (m/s²) at velocity `velocity_mps`.

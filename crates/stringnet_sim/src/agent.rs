@@ -29,6 +29,7 @@ impl AgentState {
 
     /// Advance one step: the command is saturated at `ū` (`Ω_ū`, the actuator limit), held over
     /// `dt`, and the state integrated by RK4. Returns the input actually applied [m/s²; world].
+    #[inline]
     pub fn step(&mut self, accel_cmd_mps2: Vec3, limits: &AgentLimits, dt: TimeStep) -> Vec3 {
         let u = saturate(accel_cmd_mps2, limits.max_accel_mps2());
         (self.position_m, self.velocity_mps) =

@@ -59,6 +59,10 @@ fn combine(
         AvoidancePlacement::InsideFeedback => {
             saturate(feedforward + saturate(position_term + avoidance, u1_max) + velocity_term, max_accel)
         }
+        AvoidancePlacement::Priority if avoidance == Vec3::ZERO => {
+            // The general arm with safe = 0 and the whole budget (`0 + x` keeps −0 out).
+            Vec3::ZERO + saturate(feedforward + saturate(position_term, u1_max) + velocity_term, max_accel)
+        }
         AvoidancePlacement::Priority => {
             let safe = saturate(avoidance, max_accel);
             let budget = (max_accel - safe.length()).max(0.0);
@@ -271,13 +275,14 @@ impl FiniteTimeTracker {
         let v_err = velocity_mps - reference.velocity_mps;
         let eta_drag = cd * reference.velocity_mps.length() * reference.velocity_mps;
         let own_drag = cd * velocity_mps.length() * velocity_mps;
-        // sig^α2(ṽ) = ṽ |ṽ|^(α2−1) and sig^(2−α2)(ṽ) = ṽ / |ṽ|^(α2−1): one powf for both.
-        let v_norm = v_err.length();
-        let (sig_v, sig_v_2ma2) = if v_norm < SNAP_SPEED_MPS {
+        // With M = |ṽ|^(1−α2) = exp((1−α2)/2 · ln |ṽ|²) (no square root, one exp and one ln):
+        // sig^(2−α2)(ṽ) = M ṽ and sig^α2(ṽ) = (M / |ṽ|²) ṽ.
+        let v_norm2 = v_err.length_squared();
+        let (sig_v, sig_v_2ma2) = if v_norm2 < SNAP_SPEED_MPS * SNAP_SPEED_MPS {
             (Vec3::ZERO, Vec3::ZERO)
         } else {
-            let m = ((self.alpha2 - 1.0) * v_norm.ln()).exp();
-            (v_err * m, v_err / m)
+            let m = (0.5 * (1.0 - self.alpha2) * v_norm2.ln()).exp();
+            (v_err * (m / v_norm2), v_err * m)
         };
         let p = r_err + sig_v_2ma2 / (self.k0 * (2.0 - self.alpha2));
         let u2 = saturate(-self.k0 * sig_v + own_drag - eta_drag, self.u2_max_mps2);
