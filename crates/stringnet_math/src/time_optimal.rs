@@ -21,6 +21,12 @@
 
 use crate::param::{ParamError, non_negative, positive};
 
+/// A negative distance is travelled in no time; NaN stays NaN (`f64::max` would turn it into 0 and
+/// hide the bad input behind a zero travel time).
+fn clamp_distance(distance_m: f64) -> f64 {
+    if distance_m < 0.0 { 0.0 } else { distance_m }
+}
+
 /// `atanh(v_sw / v̄)` for distance `d`, in the stable form `asinh(sqrt(expm1(2 C_D d) / 2))`;
 /// for `2 C_D d > 30` it is `(2 C_D d + ln 2) / 2` to within 1e-13.
 fn atanh_switch_ratio(distance_m: f64, drag_coeff: f64) -> f64 {
@@ -43,7 +49,7 @@ fn atanh_switch_ratio(distance_m: f64, drag_coeff: f64) -> f64 {
 /// assert!(rest_to_rest_time_s(2000.0, 21.02, 0.2).is_finite());
 /// ```
 pub fn rest_to_rest_time_s(distance_m: f64, max_accel_mps2: f64, drag_coeff: f64) -> f64 {
-    let d = distance_m.max(0.0);
+    let d = clamp_distance(distance_m);
     let lambda0 = (max_accel_mps2 * drag_coeff).sqrt();
     let ratio = (drag_coeff * d).tanh().sqrt();
     (atanh_switch_ratio(d, drag_coeff) + ratio.atan()) / lambda0
@@ -73,7 +79,7 @@ pub struct SwitchPoint {
 /// assert!(sw.time_s < rest_to_rest_time_s(300.0, 21.0, 0.2));
 /// ```
 pub fn rest_to_rest_switch_point(distance_m: f64, max_accel_mps2: f64, drag_coeff: f64) -> SwitchPoint {
-    let d = distance_m.max(0.0);
+    let d = clamp_distance(distance_m);
     let lambda0 = (max_accel_mps2 * drag_coeff).sqrt();
     let vbar = (max_accel_mps2 / drag_coeff).sqrt();
     let tanh_y = (drag_coeff * d).tanh();
@@ -95,7 +101,7 @@ pub fn rest_to_rest_switch_point(distance_m: f64, max_accel_mps2: f64, drag_coef
 /// ```
 pub fn rest_to_rest_time_first_derivative(distance_m: f64, max_accel_mps2: f64, drag_coeff: f64) -> f64 {
     let lambda0 = (max_accel_mps2 * drag_coeff).sqrt();
-    drag_coeff / (lambda0 * (drag_coeff * distance_m.max(0.0)).tanh().sqrt())
+    drag_coeff / (lambda0 * (drag_coeff * clamp_distance(distance_m)).tanh().sqrt())
 }
 
 /// `∂²T/∂d²` in s/m² (digest §6; the paper's eq. 17b is twice this):
@@ -112,7 +118,7 @@ pub fn rest_to_rest_time_first_derivative(distance_m: f64, max_accel_mps2: f64, 
 /// ```
 pub fn rest_to_rest_time_second_derivative(distance_m: f64, max_accel_mps2: f64, drag_coeff: f64) -> f64 {
     let lambda0 = (max_accel_mps2 * drag_coeff).sqrt();
-    let y = drag_coeff * distance_m.max(0.0);
+    let y = drag_coeff * clamp_distance(distance_m);
     -(drag_coeff * drag_coeff / lambda0) / ((2.0 * y).sinh() * y.tanh().sqrt())
 }
 
@@ -240,6 +246,13 @@ mod tests {
             let stable = rest_to_rest_time_s(d, u, cd);
             assert!((literal - stable).abs() < 1e-9 * literal.max(1.0), "d = {d}: {literal} vs {stable}");
         }
+    }
+
+    #[test]
+    fn negative_distance_takes_no_time_and_nan_is_not_hidden() {
+        assert_eq!(rest_to_rest_time_s(-3.0, 21.0, 0.2), 0.0);
+        assert!(rest_to_rest_time_s(f64::NAN, 21.0, 0.2).is_nan());
+        assert!(rest_to_rest_switch_point(f64::NAN, 21.0, 0.2).time_s.is_nan());
     }
 
     #[test]
