@@ -4,13 +4,11 @@
 // Test helpers (outside `#[test]` functions) may unwrap too.
 #![allow(clippy::unwrap_used)]
 
+mod common;
+
+use common::{assert_input_error, stringnet, temp_dir};
 use serde_json::Value;
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn stringnet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_stringnet")).args(args).output().unwrap()
-}
 
 fn json_of(args: &[&str]) -> Value {
     let out = stringnet(args);
@@ -24,24 +22,6 @@ fn positions(v: &Value) -> Vec<[f64; 3]> {
 
 fn norm(p: [f64; 3]) -> f64 {
     (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt()
-}
-
-/// A fresh empty directory under the target dir (no tempfile dependency).
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// Asserts a failed run: exit status 2 and exactly one stderr line that contains `needle`.
-fn assert_input_error(args: &[&str], needle: &str) {
-    let out = stringnet(args);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: not one line: {err}");
-    assert!(err.contains(needle), "{args:?}: {err} does not name {needle}");
-    assert!(!err.contains("panicked"), "{err}");
 }
 
 #[test]

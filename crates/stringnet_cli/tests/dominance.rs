@@ -4,29 +4,10 @@
 // Test helpers (outside `#[test]` functions) may unwrap too.
 #![allow(clippy::unwrap_used)]
 
+mod common;
+
+use common::{assert_input_error, stringnet, temp_dir};
 use serde_json::Value;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn stringnet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_stringnet")).args(args).output().unwrap()
-}
-
-/// A fresh empty directory under the target dir.
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn assert_input_error(args: &[&str], needle: &str) {
-    let out = stringnet(args);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
-    assert!(err.contains(needle), "{args:?}: {err}");
-}
 
 #[test]
 fn dominance_writes_json_csv_png() {

@@ -1,22 +1,14 @@
 //! `stringnet run` end to end: the files it writes, determinism across runs, and bad scenarios
 //! (one line naming the field, exit status 2, nothing written).
 
+mod common;
+
+use common::{stringnet, temp_dir};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn stringnet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_stringnet")).args(args).output().expect("the binary runs")
-}
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("stringnet-run-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
 
 #[test]
 fn run_writes_every_output_and_is_deterministic() {
-    let (a, b) = (tmp("a"), tmp("b"));
+    let (a, b) = (temp_dir("run-a"), temp_dir("run-b"));
     for dir in [&a, &b] {
         let out = stringnet(&["run", "twelve-vs-four", "--out", dir.to_str().unwrap()]);
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -61,8 +53,7 @@ fn run_writes_every_output_and_is_deterministic() {
 }
 
 fn assert_rejected(scenario_text: &str, field: &str) {
-    let dir = tmp(&format!("bad-{}", field.replace('.', "_")));
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let dir = temp_dir(&format!("run-bad-{}", field.replace('.', "_")));
     let file = dir.join("bad.toml");
     std::fs::write(&file, scenario_text).expect("scenario file");
     let out_dir = dir.join("out");
