@@ -189,9 +189,10 @@ impl NetContactResolver {
         self.face_boxes.clear();
         let mut largest_box_m: f64 = 0.0;
         for face in net.faces {
-            let bounds = face_corners(net, *face).map(|(tri0, tri1)| {
-                let lo = tri0.iter().chain(&tri1).fold(Vec3::splat(f64::INFINITY), |m, v| m.min(*v));
-                let hi = tri0.iter().chain(&tri1).fold(Vec3::splat(f64::NEG_INFINITY), |m, v| m.max(*v));
+            let bounds = face_corners(net, *face).map(|([a0, b0, c0], [a1, b1, c1])| {
+                // Written out (not a chained fold): this runs for every face on every step a net is near.
+                let lo = a0.min(b0).min(c0).min(a1.min(b1).min(c1));
+                let hi = a0.max(b0).max(c0).max(a1.max(b1).max(c1));
                 largest_box_m = largest_box_m.max((hi - lo).max_element());
                 (lo, hi)
             });
