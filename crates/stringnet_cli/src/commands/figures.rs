@@ -23,7 +23,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use stringnet_math::Vec3;
 use stringnet_math::formation::{Formations, formations};
-use stringnet_math::mesh::{NetTopology, max_edge_length};
+use stringnet_math::mesh::NetTopology;
 use stringnet_math::min_defenders::{
     RRelRow, RadiusRule, mean_edge_fit, mean_edge_fit_inverse, sphere_radius_m, stored_r_rel_table,
 };
@@ -151,14 +151,13 @@ pub fn fig5_data() -> Result<(Vec<NetPanel>, f64)> {
     let f: Formations = formations(FIG5_DEFENDERS, rho_sn, 1.0).map_err(|e| anyhow!("{e}"))?;
     let k_pl = f.k_pl_bound(FIG5_MAX_EDGE_M)?;
     let f = f.with_k_pl(k_pl)?;
-    let longest = |p: &[Vec3], net: &NetTopology| max_edge_length(p, &net.edges).unwrap_or(0.0);
     let panels = vec![
         NetPanel {
             shape: "sphere",
             title: format!(
                 "sphere, closed net: {} edges, R_max {:.1} m",
                 f.closed_net.edges.len(),
-                longest(&f.sphere_in_body, &f.closed_net)
+                f.sphere_max_edge_m()
             ),
             points: f.sphere_in_body.clone(),
             net: f.closed_net.clone(),
@@ -168,14 +167,14 @@ pub fn fig5_data() -> Result<(Vec<NetPanel>, f64)> {
             title: format!(
                 "hemisphere, open net: {} edges, R_max {:.1} m",
                 f.open_net.edges.len(),
-                longest(&f.hemisphere_in_body, &f.open_net)
+                f.hemisphere_max_edge_m()
             ),
             points: f.hemisphere_in_body.clone(),
             net: f.open_net.clone(),
         },
         NetPanel {
             shape: "plane",
-            title: format!("plane, k_pl = {k_pl:.3}: R_max {:.1} m", longest(&f.plane_in_body, &f.open_net)),
+            title: format!("plane, k_pl = {k_pl:.3}: R_max {:.1} m", f.plane_max_edge_m()),
             points: f.plane_in_body.clone(),
             net: f.open_net.clone(),
         },
