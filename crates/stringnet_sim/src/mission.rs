@@ -452,11 +452,15 @@ impl Mission {
             }
             Phase::Enclosing(e) => {
                 let b_close = self.derived.closing_tolerance_m;
+                let f = &self.derived.formations;
                 match e.morph_start_s {
-                    None => self.all_within(b_close, e, 0.5).then_some(Transition::StartMorph),
+                    None => {
+                        self.all_within(b_close, e, &f.hemisphere_in_body).then_some(Transition::StartMorph)
+                    }
                     Some(t0) => {
                         let morphed = self.world.t_s - t0 >= cfg.enclosing.morph_s;
-                        (morphed && self.all_within(b_close, e, 1.0)).then_some(Transition::ToHerding)
+                        (morphed && self.all_within(b_close, e, &f.sphere_in_body))
+                            .then_some(Transition::ToHerding)
                     }
                 }
             }
@@ -522,12 +526,12 @@ fn ratchet_velocity(swarm_velocity_mps: Vec3, body_z: Vec3, clamped: bool) -> Ve
 }
 
 impl Mission {
-    /// Whether every defender is within `tol_m` of its enclosing slot at azimuth scale `s`.
-    fn all_within(&self, tol_m: f64, e: &Enclosing, s: f64) -> bool {
-        let slots = self.derived.formations.slots_at_azimuth_scale(s);
+    /// Whether every defender is within `tol_m` of its enclosing slot (`slots_in_body`: the
+    /// hemisphere's or the sphere's).
+    fn all_within(&self, tol_m: f64, e: &Enclosing, slots_in_body: &[Vec3]) -> bool {
         let slot_of = self.slot_of();
         self.world.defenders.iter().enumerate().all(|(j, d)| {
-            let goal = e.centre_m + e.world_from_body * slots[slot_of[j]];
+            let goal = e.centre_m + e.world_from_body * slots_in_body[slot_of[j]];
             d.position_m.distance(goal) <= tol_m
         })
     }
