@@ -623,14 +623,19 @@ impl Mission {
                     }
                 };
                 slots.resize(f.n, Vec3::ZERO);
-                behind.resize(f.n, Vec3::ZERO);
                 f.write_slots_at_azimuth_scale(s, slots);
-                // d slot / d s by a backward difference (the map is smooth in s; s ≥ ½ + DS when moving).
+                // d slot / d s by a backward difference (the map is smooth in s), only while the
+                // morph moves the slots: before and after it the slots are still in the body.
                 const DS: f64 = 1e-6;
-                f.write_slots_at_azimuth_scale(s - DS, behind);
+                let morphing = ds_dt > 0.0;
+                if morphing {
+                    behind.resize(f.n, Vec3::ZERO);
+                    f.write_slots_at_azimuth_scale(s - DS, behind);
+                }
                 for (j, r) in refs.iter_mut().enumerate() {
                     let l = slot_of[j];
-                    let morph_velocity_in_body = (slots[l] - behind[l]) / DS * ds_dt;
+                    let morph_velocity_in_body =
+                        if morphing { (slots[l] - behind[l]) / DS * ds_dt } else { Vec3::ZERO };
                     *r = Reference {
                         position_m: e.centre_m + e.world_from_body * slots[l],
                         velocity_mps: e.centre_velocity_mps + e.world_from_body * morph_velocity_in_body,
