@@ -11,6 +11,7 @@ pub mod dynamics;
 pub mod formation;
 pub mod gathering;
 pub mod geometry;
+pub mod herding_path;
 pub mod math;
 pub mod mesh;
 pub mod min_defenders;
