@@ -254,6 +254,55 @@ impl AvoidanceParams {
     }
 }
 
+/// Radius of one defender's body [m]: the potential's lower singular distance `w0` of
+/// [`AvoidanceParams::defender_default`] is two bodies touching.
+pub const DEFENDER_BODY_RADIUS_M: f64 = 0.5;
+
+/// The physical minimum distance between two defenders [m]: two bodies
+/// (`2 × DEFENDER_BODY_RADIUS_M`) plus a 1 m margin (decision, `docs/paper_map.md`, "Geometry
+/// rules (issue 9)").
+pub const DEFENDER_MIN_SEPARATION_M: f64 = 2.0 * DEFENDER_BODY_RADIUS_M + 1.0;
+
+impl AvoidanceParams {
+    /// Defender–defender avoidance fitted to a formation whose slots are at least
+    /// `min_slot_separation_m` apart (e.g. `Formations::min_slot_separation_m`): the
+    /// [`Self::defender_default`] parameters with the blending range shrunk so that it ends at
+    /// or before the closest two slots, `R̄ = min(15 m, min_slot_separation_m)`, and
+    /// `R̲ = min(6 m, R_min + ½ (R̄ − R_min))` with `R_min` = [`DEFENDER_MIN_SEPARATION_M`].
+    /// Two defenders sitting at any two slots then feel no repulsion (`σ(R ≥ R̄) = 0`), so no
+    /// slot is held off by its neighbour (the gathering deadlock, `docs/paper_map.md`), while the
+    /// repulsion keeps full strength at and below `R̲ ≥ R_min`. The potential is unchanged
+    /// (purely repulsive: its desired distance, 30 m, lies beyond every blending range).
+    ///
+    /// # Errors
+    /// `min_slot_separation_m` not `> R_min` (NaN included): slots closer than two defenders may
+    /// sit. Growing `ρ_sn` does not help the plane: with `k_pl = (R̄_sb − margin)/R_hs^max` its
+    /// slot spacing is `(R̄_sb − margin)` times a number that depends only on `N`; only a larger
+    /// edge limit (or a smaller team) spreads it.
+    ///
+    /// ```
+    /// use stringnet_math::avoidance::AvoidanceParams;
+    /// let p = AvoidanceParams::fitted_to_slots(6.9).unwrap();
+    /// assert!((p.blend_inner_m - 4.45).abs() < 1e-12 && p.blend_outer_m == 6.9);
+    /// assert_eq!(AvoidanceParams::fitted_to_slots(40.0).unwrap(), AvoidanceParams::defender_default());
+    /// assert!(AvoidanceParams::fitted_to_slots(1.5).is_err());
+    /// ```
+    pub fn fitted_to_slots(min_slot_separation_m: f64) -> Result<Self, ParamError> {
+        let defaults = Self::defender_default();
+        if min_slot_separation_m.is_nan() || min_slot_separation_m <= DEFENDER_MIN_SEPARATION_M {
+            return Err(ParamError::new(
+                "min_slot_separation_m",
+                min_slot_separation_m,
+                format!("> {DEFENDER_MIN_SEPARATION_M} m (the physical minimum between two defenders)"),
+            ));
+        }
+        let outer = defaults.blend_outer_m.min(min_slot_separation_m);
+        let inner =
+            defaults.blend_inner_m.min(DEFENDER_MIN_SEPARATION_M + 0.5 * (outer - DEFENDER_MIN_SEPARATION_M));
+        Ok(Self { blend_inner_m: inner, blend_outer_m: outer, ..defaults })
+    }
+}
+
 /// Unblended avoidance acceleration `u_p` of agent `i` (at `r_i`, `v_i`) with respect to object
 /// `j` (digest §2.2, eq. 8), radial closing damping only, plus the "keep right" term (module
 /// docs). Zero when the two coincide.

@@ -319,6 +319,46 @@ impl Formations {
         max_edge_length(&self.plane_in_body, &self.open_net.edges).unwrap_or(0.0)
     }
 
+    /// The smallest distance between two slots of the same formation, over the plane, the
+    /// hemisphere and the sphere [m]: two defenders sitting on their slots are never closer
+    /// (`docs/paper_map.md`, "Geometry rules (issue 9)"). The plane's orthographic projection
+    /// (eq. 6) compresses the hemisphere's rim (`dρ_pl = k_pl ρ_sn cos θ dθ`), so the plane
+    /// usually holds the minimum. `f64::INFINITY` for fewer than two slots.
+    pub fn min_slot_separation_m(&self) -> f64 {
+        [&self.plane_in_body, &self.hemisphere_in_body, &self.sphere_in_body]
+            .into_iter()
+            .map(|slots| min_pair_distance_m(slots))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The longest attached edge over the hemisphere → sphere morph [m]: the maximum over
+    /// `s ∈ [½, 1]` of the open-net edges at [`Self::slots_at_azimuth_scale`]`(s)` (the open net
+    /// stays attached until the closed net attaches at the end of the morph).
+    ///
+    /// An edge `(j, k)` at azimuth scale `s` has `|ξ_j − ξ_k|² = ρ_sn² (2 − 2 (sin θ_j sin θ_k
+    /// cos(s Δφ) + cos θ_j cos θ_k))`, which grows with `s` while `s |Δφ| ≤ π`; open-net edges
+    /// never cross the cut, so `|Δφ| ≤ π` and every open-net edge is longest at `s = 1`. The
+    /// maximum is therefore the longest open-net edge on the sphere slots, which is at most
+    /// [`Self::sphere_max_edge_m`]: the morph path itself never exceeds the sphere's own longest
+    /// edge (a test samples `s` to check it).
+    pub fn max_edge_during_morph_m(&self) -> f64 {
+        max_edge_length(&self.sphere_in_body, &self.open_net.edges).unwrap_or(0.0)
+    }
+
+    /// The fastest slot speed of the morph [m/s] when the azimuth scale follows the smoothstep
+    /// `s(t) = ½ + ½ (3x² − 2x³)`, `x = t / morph_duration_s`: `|∂ξ/∂s| = ρ_sn sin θ |φ|` and
+    /// `max ṡ = 0.75 / morph_duration_s`, so the peak is `0.75 ρ_sn max_l(sin θ_l |φ_l|) / T`.
+    /// A defender slower than this lags its slot, and the attached edges then exceed the slots'
+    /// own (`docs/paper_map.md`, "Geometry rules (issue 9)"). Infinite for a duration that is not
+    /// `> 0`.
+    pub fn max_slot_speed_during_morph_mps(&self, morph_duration_s: f64) -> f64 {
+        if morph_duration_s.is_nan() || morph_duration_s <= 0.0 {
+            return f64::INFINITY;
+        }
+        let reach = self.angles.iter().map(|&(st, _, phi)| st * phi.abs()).fold(0.0, f64::max);
+        0.75 * self.radius_m * reach / morph_duration_s
+    }
+
     /// Lemma 1's bound `R̄_sb / R_hs^max` on `k_pl` for the edge limit `max_edge_m`.
     ///
     /// # Errors
@@ -326,6 +366,17 @@ impl Formations {
     pub fn k_pl_bound(&self, max_edge_m: f64) -> Result<f64, ParamError> {
         k_pl_upper_bound(max_edge_m, self.hemisphere_max_edge_m())
     }
+}
+
+/// The smallest distance between two of `points` [m]; `f64::INFINITY` for fewer than two.
+fn min_pair_distance_m(points: &[Vec3]) -> f64 {
+    let mut best_sq = f64::INFINITY;
+    for (i, p) in points.iter().enumerate() {
+        for q in &points[i + 1..] {
+            best_sq = best_sq.min(p.distance_squared(*q));
+        }
+    }
+    best_sq.sqrt()
 }
 
 #[cfg(test)]
