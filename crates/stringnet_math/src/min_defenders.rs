@@ -305,6 +305,35 @@ fn max_n_for(start_rule: StartRule) -> usize {
     }
 }
 
+/// The largest team `M ≤ n_defenders` whose own closed net meets Condition 1 at `rho_sn_m`,
+/// `R_rel(M) ρ_sn < R̄_sb` (strict, `R_rel` from the stored table, or [`relative_edges`] beyond it),
+/// among the sizes at or above Algorithm 1's minimum (the table search up to [`TABLE_MAX_N`]),
+/// the scenario validator's criterion. `R_rel` is not monotone in `N` (at the default ratio 13 and
+/// 17 fail while 12 and 16 pass), so a team whose own size fails forms its net from the `M`
+/// returned here and keeps the other `N − M` defenders as reserves (`docs/paper_map.md`,
+/// "Geometry rules (issue 9)").
+///
+/// `None` when no size works: `n_defenders` below Algorithm 1's minimum, no minimum at all, or
+/// lengths that are not finite and `> 0`.
+///
+/// ```
+/// use stringnet_math::min_defenders::largest_admissible_team;
+/// assert_eq!(largest_admissible_team(13, 73.557, 84.6), Some(12));
+/// assert_eq!(largest_admissible_team(20, 73.557, 84.6), Some(20));
+/// assert_eq!(largest_admissible_team(11, 73.557, 84.6), None);
+/// ```
+pub fn largest_admissible_team(n_defenders: usize, rho_sn_m: f64, max_edge_m: f64) -> Option<usize> {
+    let minimum = min_defenders(max_edge_m, rho_sn_m, StartRule::Table, TABLE_MAX_N).ok()?.n_defenders;
+    let table = stored_r_rel_table();
+    (minimum..=n_defenders).rev().find(|&m| {
+        let r_rel = match table.iter().find(|r| r.n == m) {
+            Some(row) => Some(row.r_max_rel),
+            None => relative_edges(m).ok().map(|r| r.r_max_rel),
+        };
+        r_rel.is_some_and(|r| satisfies_condition1(r, rho_sn_m, max_edge_m))
+    })
+}
+
 /// Condition 1 for a closed net on the sphere of radius `rho_sn_m`: `R_rel ρ_sn < R̄_sb` (strict).
 fn satisfies_condition1(r_rel: f64, rho_sn_m: f64, max_edge_m: f64) -> bool {
     r_rel * rho_sn_m < max_edge_m
@@ -328,6 +357,29 @@ fn first_passing(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Claim: 13 and 17 defenders at the default ratio break Condition 1 on their own (the
+    /// validator's criterion), and the largest admissible subset is 12 and 16; sizes that pass
+    /// keep the whole team; below Algorithm 1's minimum there is none.
+    #[test]
+    fn largest_admissible_team_at_13_and_17_is_12_and_16() {
+        let (rho, r_bar) = (73.557, 84.6);
+        let own = |n: usize| stored_r_rel_table().iter().find(|r| r.n == n).unwrap().r_max_rel * rho;
+        assert!(own(13) >= r_bar && own(17) >= r_bar && own(12) < r_bar && own(16) < r_bar);
+        assert_eq!(largest_admissible_team(13, rho, r_bar), Some(12));
+        assert_eq!(largest_admissible_team(17, rho, r_bar), Some(16));
+        for n in [12, 14, 16, 18, 100, 500] {
+            assert_eq!(largest_admissible_team(n, rho, r_bar), Some(n), "N = {n}");
+        }
+        assert_eq!(largest_admissible_team(4, rho, r_bar), None);
+        assert_eq!(largest_admissible_team(20, f64::NAN, r_bar), None);
+        // Every M returned passes, and every size between M and N fails.
+        for n in 12..=60 {
+            let m = largest_admissible_team(n, rho, r_bar).unwrap();
+            assert!(own(m) < r_bar);
+            assert!((m + 1..=n).all(|k| own(k) >= r_bar), "N = {n}, M = {m}");
+        }
+    }
     use crate::thomson;
 
     /// Rows regenerated against the stored table: stored Thomson configurations (N ≤ 200) and one
