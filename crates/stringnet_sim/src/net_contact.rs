@@ -7,15 +7,29 @@
 //! (`stringnet_math::geometry::point_crosses_moving_triangle`, the coplanarity cubic). So a face
 //! that sweeps over a slow attacker is a crossing too.
 //!
-//! Resolution of a crossing of face `f` with barycentric weights `w` at `t*`: the attacker is put
-//! at the same barycentric point of the face at the end of the step, `x1 = Σ w_k c_k(1)`, moved
-//! `skin_m` off the face toward the side it came from, `p1 = x1 + s·skin·n̂1`; the component of its
-//! velocity relative to the face point (`v_f = Σ w_k v_k(1)`, barycentric interpolation of the
-//! corner velocities) along the face normal is removed when it points into the face. The new
-//! motion `p0 → p1` is tested again (up to [`MAX_PASSES`] times), so a resolution next to an edge
-//! cannot push the attacker through the neighbouring face. If crossings remain after the last pass
-//! (never seen in the tests), the attacker is carried with the face point it was nearest at the
-//! start of the step and the case is counted in [`ContactSummary::unresolved`].
+//! Resolution of a crossing of face `f` with barycentric weights `w` at `t*`: the component of the
+//! attacker's velocity relative to the face point (`v_f = Σ w_k v_k(1)`, barycentric interpolation
+//! of the corner velocities) along the face normal `n̂1` is removed when it points into the face,
+//! and the position matches that velocity (`docs/paper_map.md`, "Geometry rules (issue 9)"): the
+//! attacker rides the face point from `t*` to the end of the step, `x1 = Σ w_k c_k(1)`, keeps the
+//! tangential part of its motion relative to the face over the rest of the step,
+//! `(1 − t*) (d_rel − (d_rel·n̂1) n̂1)` with `d_rel = (p1 − p0) − (x1 − Σ w_k c_k(0))`, and is put
+//! `skin_m` off the face toward the side it came from. So over the step its displacement is its
+//! own minus the normal part of its relative motion after `t*`, the same change its velocity gets:
+//! a sliding attacker no longer loses its tangential motion while keeping its tangential velocity.
+//! Only the first pass slides: a re-test means the slide met a neighbouring face, which stops it.
+//! The new motion `p0 → p1` is tested again (up to [`MAX_PASSES`] times), so a resolution next to
+//! an edge cannot push the attacker through the neighbouring face. If crossings remain after the
+//! last pass (never seen in the tests), the attacker is carried with the face point it was nearest
+//! at the start of the step and the case is counted in [`ContactSummary::unresolved`].
+//!
+//! **Never pushed into P** ([`NetContactParams::with_protected_centre`]): with `ĥ` the unit
+//! vector from the contact point to P's centre and `v_own` the attacker's integrated velocity,
+//! a face whose point moves toward P faster than `max(v_own·ĥ, 0)` and whose resolution would give
+//! the attacker more than that toward P yields: the attacker keeps its own motion (so its speed
+//! toward P stays its own) and that face is not tested again for it in this step; the case is
+//! counted in [`ContactSummary::yielded`]. A face at rest or moving away from P never yields,
+//! so a net that is not driven at P stays impenetrable.
 //!
 //! Edges are the borders of the faces: the crossing test counts a path through an edge or a
 //! corner of a face (closed triangle). A string edge that borders no face is not a barrier for a
@@ -65,7 +79,8 @@ pub struct ContactEvent {
     pub attacker: usize,
     /// Index of the face in [`NetStep::faces`].
     pub face: usize,
-    /// Where the attacker was put [m; world], `skin_m` off the face.
+    /// Where the attacker was put [m; world], `skin_m` off the face (its own position when the
+    /// face yielded).
     pub point_m: Vec3,
     /// `true` when this attacker had no contact in the previous `onset_gap_steps` steps: the
     /// start of a contact episode (an attacker pushing on the net touches it every few steps).
@@ -82,6 +97,9 @@ pub struct ContactSummary {
     /// Attackers whose motion still crossed a face after [`MAX_PASSES`] passes and were carried
     /// with the net instead.
     pub unresolved: usize,
+    /// Contacts where the face would have pushed the attacker toward P faster than it flies
+    /// itself, and yielded instead (only with a protected centre set).
+    pub yielded: usize,
 }
 
 /// Checked parameters of the contact resolver.
@@ -89,6 +107,7 @@ pub struct ContactSummary {
 pub struct NetContactParams {
     skin_m: f64,
     onset_gap_steps: u32,
+    protected_centre_m: Option<Vec3>,
 }
 
 impl NetContactParams {
@@ -96,18 +115,29 @@ impl NetContactParams {
     /// (default 1e-3 m, far below any physical scale yet far above round-off at 1 km);
     /// `onset_gap_steps`: contact-free steps that separate two contact episodes (default 10).
     pub fn new(skin_m: f64, onset_gap_steps: u32) -> Result<Self, ParamError> {
-        Ok(Self { skin_m: positive("skin_m", skin_m)?, onset_gap_steps })
+        Ok(Self { skin_m: positive("skin_m", skin_m)?, onset_gap_steps, protected_centre_m: None })
+    }
+
+    /// The same parameters with P's centre [m; world]: no contact pushes an attacker toward it
+    /// faster than the attacker flies itself (module docs). Without it (the default) no cap.
+    pub fn with_protected_centre(self, protected_centre_m: Vec3) -> Self {
+        Self { protected_centre_m: Some(protected_centre_m), ..self }
     }
 
     /// Offset of a stopped attacker from the face, m.
     pub fn skin_m(&self) -> f64 {
         self.skin_m
     }
+
+    /// P's centre, if the cap toward it is on [m; world].
+    pub fn protected_centre_m(&self) -> Option<Vec3> {
+        self.protected_centre_m
+    }
 }
 
 impl Default for NetContactParams {
     fn default() -> Self {
-        Self { skin_m: 1e-3, onset_gap_steps: 10 }
+        Self { skin_m: 1e-3, onset_gap_steps: 10, protected_centre_m: None }
     }
 }
 
@@ -251,24 +281,50 @@ impl NetContactResolver {
         let Some((net_c, net_r)) = net_sphere else { return };
         let skin = self.params.skin_m;
         let mut last_face = None;
-        for _ in 0..MAX_PASSES {
+        // The attacker's own velocity at the end of the step, before any resolution.
+        let own_v1 = velocities_mps[i];
+        let mut yielded_faces = [usize::MAX; MAX_PASSES];
+        for pass in 0..MAX_PASSES {
             let p1 = positions_m[i];
             let seg_c = 0.5 * (p0 + p1);
             let seg_r = 0.5 * p0.distance(p1) + skin;
             if seg_c.distance(net_c) > seg_r + net_r {
                 return;
             }
-            let Some((f, hit)) = self.earliest_crossing(net, p0, p1, seg_c, seg_r) else { return };
-            let Some((_, tri1)) = face_corners(net, net.faces[f]) else { return };
+            let Some((f, hit)) = self.earliest_crossing(net, p0, p1, seg_c, seg_r, &yielded_faces) else {
+                return;
+            };
+            let Some((tri0, tri1)) = face_corners(net, net.faces[f]) else { return };
             let [j, k, l] = net.faces[f];
-            let x1 = hit.bary[0] * tri1[0] + hit.bary[1] * tri1[1] + hit.bary[2] * tri1[2];
+            let w = hit.bary;
+            let x0 = w[0] * tri0[0] + w[1] * tri0[1] + w[2] * tri0[2];
+            let x1 = w[0] * tri1[0] + w[1] * tri1[1] + w[2] * tri1[2];
             let n = (tri1[1] - tri1[0]).cross(tri1[2] - tri1[0]);
             let n_hat = if n.length_squared() > 0.0 { n.normalize() } else { Vec3::ZERO };
-            let v_face = velocity_at(net, [j, k, l], hit.bary);
-            positions_m[i] = x1 + hit.from_side * skin * n_hat;
-            let rel_n = (velocities_mps[i] - v_face).dot(n_hat);
+            let v_face = velocity_at(net, [j, k, l], w);
+            // Tangential motion relative to the face continues after t* (first pass only: a
+            // re-test means the slide met a neighbouring face, which then stops it).
+            let d_rel = (p1 - p0) - (x1 - x0);
+            let rest = if pass == 0 { (1.0 - hit.t).clamp(0.0, 1.0) } else { 0.0 };
+            let p_new = x1 + rest * (d_rel - d_rel.dot(n_hat) * n_hat) + hit.from_side * skin * n_hat;
+            let mut v_new = velocities_mps[i];
+            let rel_n = (v_new - v_face).dot(n_hat);
             if rel_n * hit.from_side < 0.0 {
-                velocities_mps[i] -= rel_n * n_hat;
+                v_new -= rel_n * n_hat;
+            }
+            // A face moving toward P that would push the attacker toward P faster than it flies
+            // itself yields: the attacker keeps its own motion and that face is not tested again.
+            let yields = self.params.protected_centre_m.is_some_and(|c_p| {
+                let to_p = (c_p - x1).normalize_or_zero();
+                let own = own_v1.dot(to_p).max(0.0);
+                v_face.dot(to_p) > own && v_new.dot(to_p) > own
+            });
+            if yields {
+                yielded_faces[pass] = f;
+                summary.yielded += 1;
+            } else {
+                positions_m[i] = p_new;
+                velocities_mps[i] = v_new;
             }
             let onset = self.steps_since_contact.get(i).is_none_or(|s| *s > self.params.onset_gap_steps)
                 && last_face.is_none();
@@ -282,7 +338,7 @@ impl NetContactResolver {
         let p1 = positions_m[i];
         let seg_c = 0.5 * (p0 + p1);
         let seg_r = 0.5 * p0.distance(p1) + skin;
-        if self.earliest_crossing(net, p0, p1, seg_c, seg_r).is_none() {
+        if self.earliest_crossing(net, p0, p1, seg_c, seg_r, &yielded_faces).is_none() {
             return;
         }
         if let Some(f) = last_face
@@ -297,7 +353,7 @@ impl NetContactResolver {
     }
 
     /// The earliest crossing of the attacker path `p0 → p1` among faces whose bounding sphere
-    /// overlaps the path's.
+    /// overlaps the path's, skipping the faces in `yielded` (indices into [`NetStep::faces`]).
     fn earliest_crossing(
         &self,
         net: &NetStep<'_>,
@@ -305,6 +361,7 @@ impl NetContactResolver {
         p1: Vec3,
         seg_c: Vec3,
         seg_r: f64,
+        yielded: &[usize],
     ) -> Option<(usize, MovingCrossing)> {
         let mut best: Option<(usize, MovingCrossing)> = None;
         let travel = p0.distance(p1);
@@ -312,6 +369,9 @@ impl NetContactResolver {
         self.grid.for_each_near(seg_c, seg_r, |m| {
             let fc = &self.faces[m];
             let f = fc.face;
+            if yielded.contains(&f) {
+                return;
+            }
             if seg_c.distance_squared(fc.centre) > (seg_r + fc.radius) * (seg_r + fc.radius) {
                 return;
             }
@@ -598,6 +658,122 @@ mod tests {
             }
             prop_assert!(resolver.faces.len() < faces.len() / 4, "{} of {} faces kept", resolver.faces.len(), faces.len());
         }
+    }
+
+    /// A square sheet of two faces in `z = z_m`, half-width 2 km.
+    fn big_sheet(z_m: f64) -> Vec<Vec3> {
+        square_net().0.iter().map(|c| 200.0 * *c + Vec3::new(0.0, 0.0, z_m)).collect()
+    }
+
+    /// An attacker (ū_a = 7.2 m/s², C_D = 0.2) thrusting into a sheet that moves along `+z` at
+    /// `sheet_speed_mps`, sliding along it, integrated with RK4 at 0.01 s and resolved each step.
+    /// Returns, per 0.1 s sample, `|Δp − 0.1 (v_a + v_b)/2|` (recorded motion against recorded
+    /// velocity) for the samples without a contact onset, and the final velocity.
+    fn sliding_disagreement(sheet_speed_mps: f64, resolver: &mut NetContactResolver) -> (Vec<f64>, Vec3) {
+        let (dt, u_max, drag) = (0.01, 7.2, 0.2);
+        let faces = square_net().1;
+        let thrust = u_max * Vec3::new(1.0, 0.3, -1.0).normalize();
+        let (mut p, mut v) = (Vec3::new(0.0, 0.0, 0.5), Vec3::ZERO);
+        let (mut sample_p, mut sample_v, mut onset_in_sample) = (p, v, false);
+        let mut out = Vec::new();
+        let mut events = Vec::new();
+        for step in 1..=2000 {
+            let t0 = (step - 1) as f64 * dt;
+            let (c0, c1) = (big_sheet(sheet_speed_mps * t0), big_sheet(sheet_speed_mps * (t0 + dt)));
+            let cv = vec![Vec3::new(0.0, 0.0, sheet_speed_mps); 4];
+            let before = [p];
+            let (p1, v1) = stringnet_math::dynamics::rk4_step(p, v, thrust, drag, dt);
+            let (mut pos, mut vel) = ([p1], [v1]);
+            let net = NetStep {
+                corners_before_m: &c0,
+                corners_after_m: &c1,
+                corner_velocities_after_mps: &cv,
+                faces: &faces,
+            };
+            events.clear();
+            resolver.resolve(&net, &before, &mut pos, &mut vel, &mut events);
+            onset_in_sample |= events.iter().any(|e| e.onset);
+            (p, v) = (pos[0], vel[0]);
+            assert!(p.z > sheet_speed_mps * (t0 + dt), "below the sheet at step {step}");
+            if step % 10 == 0 {
+                if !onset_in_sample {
+                    out.push((p - sample_p - 0.1 * 0.5 * (v + sample_v)).length());
+                }
+                (sample_p, sample_v, onset_in_sample) = (p, v, false);
+            }
+        }
+        (out, v)
+    }
+
+    /// Claim (contacts keep the state consistent): while an attacker slides on a face, at rest
+    /// or carrying it, its recorded motion and recorded velocity agree per 0.1 s sample within
+    /// the motion one step of bounded acceleration can add, `ū_a dt²` per step (7.2 mm per sample;
+    /// before the fix a sliding attacker lost 0.1–0.4 m per sample). Samples with a contact
+    /// onset (an impact, where the contact itself changes the velocity) are left out, and there is
+    /// one of them.
+    #[test]
+    fn sliding_contact_keeps_position_and_velocity_consistent() {
+        for sheet_speed_mps in [0.0, 2.0] {
+            let mut resolver = NetContactResolver::new(NetContactParams::default());
+            let (errors, v_end) = sliding_disagreement(sheet_speed_mps, &mut resolver);
+            assert_eq!(errors.len(), 199, "one onset sample");
+            let worst = errors.iter().copied().fold(0.0, f64::max);
+            assert!(worst <= 10.0 * 7.2 * 0.01 * 0.01, "sheet {sheet_speed_mps} m/s: {worst} m per sample");
+            // Carried: the face's normal velocity (up to one step of thrust into it, between
+            // contacts); sliding near the tangential terminal speed.
+            assert!((v_end.z - sheet_speed_mps).abs() <= 7.2 * 0.01, "{v_end}");
+            assert!(v_end.x > 4.0, "{v_end}");
+        }
+    }
+
+    /// Claim (never pushed into P): a face driven toward P that meets an attacker hovering
+    /// between it and P yields instead of pushing it toward P (the attacker flies its own 0 m/s
+    /// toward P); without P's centre, or with a face at rest, the net stays impenetrable.
+    #[test]
+    fn a_face_driven_toward_p_never_pushes_an_attacker_into_it() {
+        let faces = square_net().1;
+        let (c0, c1) = (big_sheet(0.0), big_sheet(0.5));
+        let cv = vec![Vec3::new(0.0, 0.0, 50.0); 4];
+        let net = NetStep {
+            corners_before_m: &c0,
+            corners_after_m: &c1,
+            corner_velocities_after_mps: &cv,
+            faces: &faces,
+        };
+        let p_centre = Vec3::new(0.0, 0.0, 300.0);
+        let before = [Vec3::new(3.0, -4.0, 0.2)];
+        let own_v = Vec3::new(1.0, 0.0, -0.5);
+        let run = |params: NetContactParams| {
+            let (mut pos, mut vel, mut ev) = (before, [own_v], Vec::new());
+            let s = NetContactResolver::new(params).resolve(&net, &before, &mut pos, &mut vel, &mut ev);
+            (s, pos[0], vel[0])
+        };
+        let (s, pos, vel) = run(NetContactParams::default().with_protected_centre(p_centre));
+        assert_eq!((s.contacts, s.yielded, s.unresolved), (1, 1, 0));
+        assert_eq!((pos, vel), (before[0], own_v));
+        assert!(vel.dot((p_centre - pos).normalize()) <= own_v.dot((p_centre - pos).normalize()).max(0.0));
+        // Without P the face carries it toward P at the face's speed.
+        let (s, pos, vel) = run(NetContactParams::default());
+        assert_eq!((s.contacts, s.yielded), (1, 0));
+        assert!(pos.z > 0.5 && (vel.z - 50.0).abs() < 1e-9);
+        // An attacker flying at P through a face at rest is stopped, P or not.
+        let still = vec![Vec3::ZERO; 4];
+        let rest = NetStep {
+            corners_before_m: &c0,
+            corners_after_m: &c0,
+            corner_velocities_after_mps: &still,
+            faces: &faces,
+        };
+        let (b, mut pos, mut vel, mut ev) = (
+            [Vec3::new(1.0, 1.0, -0.05)],
+            [Vec3::new(1.0, 1.0, 0.05)],
+            [Vec3::new(0.0, 0.0, 6.0)],
+            Vec::new(),
+        );
+        let mut r = NetContactResolver::new(NetContactParams::default().with_protected_centre(p_centre));
+        let s = r.resolve(&rest, &b, &mut pos, &mut vel, &mut ev);
+        assert_eq!((s.contacts, s.yielded), (1, 0));
+        assert!(pos[0].z < 0.0 && vel[0].z == 0.0);
     }
 
     #[test]
