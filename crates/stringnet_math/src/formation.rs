@@ -359,6 +359,16 @@ impl Formations {
         0.75 * self.radius_m * reach / morph_duration_s
     }
 
+    /// The shortest smoothstep morph duration [s] whose fastest slot moves at no more than
+    /// `max_slot_speed_mps` (the inverse of [`Self::max_slot_speed_during_morph_mps`]); infinite
+    /// for a speed that is not `> 0`.
+    pub fn morph_duration_for_slot_speed_s(&self, max_slot_speed_mps: f64) -> f64 {
+        if max_slot_speed_mps.is_nan() || max_slot_speed_mps <= 0.0 {
+            return f64::INFINITY;
+        }
+        self.max_slot_speed_during_morph_mps(1.0) / max_slot_speed_mps
+    }
+
     /// Lemma 1's bound `R̄_sb / R_hs^max` on `k_pl` for the edge limit `max_edge_m`.
     ///
     /// # Errors

@@ -161,4 +161,9 @@ fn morph_slot_speed_reaches_the_defenders_terminal_speed_over_15_s() {
     let fastest = a.iter().zip(&b).map(|(p, q)| p.distance(*q) / (2.0 * h)).fold(0.0, f64::max);
     assert!((fastest - v15).abs() < 1e-3 * v15, "{fastest} vs {v15}");
     assert_eq!(f.max_slot_speed_during_morph_mps(0.0), f64::INFINITY);
+    // The duration that keeps the fastest slot at half the terminal speed, and its inverse.
+    let t_half = f.morph_duration_for_slot_speed_s(0.5 * 10.25);
+    assert!((f.max_slot_speed_during_morph_mps(t_half) - 0.5 * 10.25).abs() < 1e-9);
+    assert!((29.0..30.0).contains(&t_half), "{t_half}");
+    assert_eq!(f.morph_duration_for_slot_speed_s(0.0), f64::INFINITY);
 }
