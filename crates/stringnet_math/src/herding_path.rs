@@ -115,11 +115,23 @@ mod tests {
 
     /// The herding law of paper §IV-4 toward the guide point, with the default gains
     /// (`k1 = 0.02`, `k2 = 0.1` within `3 ρ_sn` of the goal, cap 0.7 ū_a ramped over 20 s) and
-    /// the attackers' limits (ū_a = 7.2 m/s², C_D = 0.2 1/m). Returns the closest approach to
-    /// the obstacle's centre and the final distance to the goal.
+    /// the attackers' limits (ū_a = 7.2 m/s², C_D = 0.2 1/m), from rest. Returns the closest
+    /// approach to the obstacle's centre and the final distance to the goal.
     fn simulate(start: Vec3, goal: Vec3, centre: Vec3, radius: f64, duration_s: f64) -> (f64, f64) {
+        simulate_from(start, Vec3::ZERO, goal, centre, radius, duration_s)
+    }
+
+    /// [`simulate`] from the initial velocity `v0`.
+    fn simulate_from(
+        start: Vec3,
+        v0: Vec3,
+        goal: Vec3,
+        centre: Vec3,
+        radius: f64,
+        duration_s: f64,
+    ) -> (f64, f64) {
         let (k1, k2, rho_sn, cap, ramp_s, drag, dt) = (0.02, 0.1, 73.56, 0.7 * 7.2, 20.0, 0.2, 0.05);
-        let (mut r, mut v) = (start, Vec3::ZERO);
+        let (mut r, mut v) = (start, v0);
         let mut closest = r.distance(centre);
         let steps = (duration_s / dt) as usize;
         for k in 0..steps {
@@ -213,6 +225,25 @@ mod tests {
             let start = centre + (radius + start_gap) * start_dir.normalize();
             let goal = centre + (radius + goal_gap) * goal_dir.normalize();
             let (closest, miss) = simulate(start, goal, centre, radius, 1200.0);
+            prop_assert!(closest >= radius, "closest {} < {}", closest, radius);
+            prop_assert!(miss < 2.0, "{} m from the goal", miss);
+        }
+
+        /// Claim: the same holds when herding starts with the enclosing centre's velocity (up to
+        /// the attackers' 6 m/s, in any direction) from at least 100 m outside the ball.
+        #[test]
+        fn guided_herding_from_a_moving_start_never_enters_the_ball(
+            start_dir in vec_in(1.0),
+            goal_dir in vec_in(1.0),
+            v0 in vec_in(3.4),
+            start_gap in 100.0..400.0f64,
+            goal_gap in 5.0..400.0f64,
+            radius in 60.0..200.0f64,
+        ) {
+            prop_assume!(start_dir.length() > 0.1 && goal_dir.length() > 0.1);
+            let start = (radius + start_gap) * start_dir.normalize();
+            let goal = (radius + goal_gap) * goal_dir.normalize();
+            let (closest, miss) = simulate_from(start, v0, goal, Vec3::ZERO, radius, 1200.0);
             prop_assert!(closest >= radius, "closest {} < {}", closest, radius);
             prop_assert!(miss < 2.0, "{} m from the goal", miss);
         }
