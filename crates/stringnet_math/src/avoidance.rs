@@ -273,6 +273,9 @@ impl AvoidanceParams {
     /// slot is held off by its neighbour (the gathering deadlock, `docs/paper_map.md`), while the
     /// repulsion keeps full strength at and below `R̲ ≥ R_min`. The potential is unchanged
     /// (purely repulsive: its desired distance, 30 m, lies beyond every blending range).
+    /// A short range also weakens the avoidance of defenders crossing at speed mid-flight, so
+    /// fitting each pair to its own two slots' distance keeps the default range for every pair
+    /// whose slots are at least 15 m apart.
     ///
     /// # Errors
     /// `min_slot_separation_m` not `> R_min` (NaN included): slots closer than two defenders may

@@ -167,3 +167,57 @@ fn morph_slot_speed_reaches_the_defenders_terminal_speed_over_15_s() {
     assert!((29.0..30.0).contains(&t_half), "{t_half}");
     assert_eq!(f.morph_duration_for_slot_speed_s(0.0), f64::INFINITY);
 }
+
+/// Two defenders tracking slots `separation_m` apart from `starts` with a PD law whose feedback
+/// is saturated at the tracker's bound (drag compensated), plus `params`' avoidance, the total
+/// capped at ū_d = 21 m/s² (RK4, 0.01 s, 60 s). Returns the closest approach and the larger
+/// final distance from a slot.
+fn two_defenders(separation_m: f64, starts: [Vec3; 2], params: &AvoidanceParams) -> (f64, f64) {
+    use stringnet_math::dynamics::{rk4_step, saturate};
+    let slots = [Vec3::ZERO, Vec3::new(separation_m, 0.0, 0.0)];
+    let (mut r, mut v) = (starts, [Vec3::ZERO; 2]);
+    let mut closest = r[0].distance(r[1]);
+    for _ in 0..6000 {
+        let mut u = [Vec3::ZERO; 2];
+        for i in 0..2 {
+            let feedback = saturate(-0.5 * (r[i] - slots[i]) - v[i], TRACKER_FEEDBACK_MPS2);
+            let drag_compensation = 0.2 * v[i].length() * v[i];
+            let avoid = avoidance_accel(r[i], v[i], r[1 - i], v[1 - i], params);
+            u[i] = saturate(feedback + drag_compensation + avoid, 21.0);
+        }
+        for i in 0..2 {
+            (r[i], v[i]) = rk4_step(r[i], v[i], u[i], 0.2, 0.01);
+        }
+        closest = closest.min(r[0].distance(r[1]));
+    }
+    (closest, r[0].distance(slots[0]).max(r[1].distance(slots[1])))
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    /// Claim: with the avoidance fitted to the slots (3.16 m, the closest at N ≤ 345, up to
+    /// 15 m), two defenders from anywhere within 20 m of their slots settle on them (no
+    /// deadlock) and never come closer than the physical minimum.
+    #[test]
+    fn fitted_avoidance_lets_neighbours_settle_without_touching(
+        separation_m in 3.16..15.0f64,
+        a in (-20.0..20.0f64, -20.0..20.0f64, -5.0..5.0f64),
+        b in (-20.0..20.0f64, -20.0..20.0f64, -5.0..5.0f64),
+    ) {
+        let starts = [Vec3::new(a.0, a.1, a.2), Vec3::new(separation_m + b.0, b.1, b.2)];
+        proptest::prop_assume!(starts[0].distance(starts[1]) > DEFENDER_MIN_SEPARATION_M);
+        let p = AvoidanceParams::fitted_to_slots(separation_m).unwrap();
+        let (closest, miss) = two_defenders(separation_m, starts, &p);
+        proptest::prop_assert!(closest >= DEFENDER_MIN_SEPARATION_M, "closest {}", closest);
+        proptest::prop_assert!(miss < 0.01, "{} m off the slot", miss);
+    }
+}
+
+/// The deadlock itself: with the default avoidance, two defenders on slots 6.9 m apart (the
+/// closest pair at N = 90) settle more than the 2 m arrival tolerance off their slots.
+#[test]
+fn default_avoidance_holds_neighbours_off_slots_6_9_m_apart() {
+    let starts = [Vec3::new(-10.0, 3.0, 0.0), Vec3::new(17.0, -2.0, 1.0)];
+    let (_, miss) = two_defenders(6.9, starts, &AvoidanceParams::defender_default());
+    assert!(miss > 2.0, "{miss}");
+}
