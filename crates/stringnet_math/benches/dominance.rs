@@ -33,7 +33,7 @@ fn setup() -> (Vec<Vec3>, Vec<Vec3>, DominanceParams) {
         attacker_max_speed_mps: 6.0,
         defender_planning_accel_mps2: 0.8 * 21.0,
         drag_coeff: 0.2,
-        protected_radius_m: 40.0,
+        min_centre_distance_m: 40.0,
         plane_radius_m: k_pl * rho_sn,
         tolerance_m: 0.1,
     })

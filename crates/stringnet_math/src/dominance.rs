@@ -14,6 +14,14 @@
 //! `R_ac` (the formation faces along the ray either way), so the set of qualifying `R_ac` is
 //! upward closed — an interval `[r_true, ∞)` — and `r_true = inf_{R > ρ_p} f_true(R)`.
 //!
+//! **The inner end `R_0` of the centres' range.** The paper's definition takes `R_0 = ρ_p`
+//! (`υ > ρ_p/|r|`). This tool's gathering planner keeps its centre at least
+//! `R_0 = ρ_p + k_pl ρ_sn + clearance` from `P` (the keep-out of [`crate::gathering`]), so the
+//! region of that planner is the same definition with that `R_0`
+//! ([`DominanceConfig::min_centre_distance_m`]; docs/paper_map.md, "Errors, validation and
+//! dominance"). Below, `ρ_p` stands for `R_0`: the estimate and the exact search take the same
+//! `R_0`, so Theorem 3 holds for either.
+//!
 //! **Estimate (eqs. 13–16).** `ϱ_j(R) = |R û − r_dj|`, the smooth max
 //! `ϱ̃_δ = (Σ_j ϱ_j^δ)^{1/δ} ≥ max_j ϱ_j` (Proposition, δ ≥ 2), `ϱ̄_d = ϱ̃_δ + ρ_sn,p`
 //! (`ρ_sn,p` = the planar formation's radius), `T̄_d = T(ϱ̄_d)` (eq. 12, [`rest_to_rest_time_s`]),
@@ -83,8 +91,11 @@ pub struct DominanceConfig {
     pub defender_planning_accel_mps2: f64,
     /// Quadratic drag coefficient C_D \[1/m\].
     pub drag_coeff: f64,
-    /// Radius ρ_p of the protected area \[m\]; gathering centres lie farther than this from `P`.
-    pub protected_radius_m: f64,
+    /// `R_0` \[m\], the inner end of the gathering centres' range (centres lie farther than this
+    /// from `P`): the protected radius ρ_p in the paper's definition, the planner's keep-out
+    /// `ρ_p + k_pl ρ_sn + clearance` ([`crate::gathering::gathering_keep_out_m`]) for the region of
+    /// this tool's own planner.
+    pub min_centre_distance_m: f64,
     /// Radius ρ_sn,p = k_pl ρ_sn of the planar gathering formation \[m\]; every plane slot must lie
     /// within it.
     pub plane_radius_m: f64,
@@ -99,7 +110,7 @@ pub struct DominanceParams {
 }
 
 impl DominanceParams {
-    /// Checks `config`: `delta ≥ 2`; `gathering_lead_s`, `swarm_radius_m`, `protected_radius_m`,
+    /// Checks `config`: `delta ≥ 2`; `gathering_lead_s`, `swarm_radius_m`, `min_centre_distance_m`,
     /// `plane_radius_m ≥ 0`; `attacker_max_speed_mps`, `defender_planning_accel_mps2`,
     /// `drag_coeff`, `tolerance_m > 0`. Errors name the field.
     ///
@@ -107,7 +118,7 @@ impl DominanceParams {
     /// use stringnet_math::dominance::{DominanceConfig, DominanceParams};
     /// let mut c = DominanceConfig {
     ///     delta: 8.0, gathering_lead_s: 16.0, swarm_radius_m: 45.0, attacker_max_speed_mps: 6.0,
-    ///     defender_planning_accel_mps2: 16.8, drag_coeff: 0.2, protected_radius_m: 40.0,
+    ///     defender_planning_accel_mps2: 16.8, drag_coeff: 0.2, min_centre_distance_m: 40.0,
     ///     plane_radius_m: 60.0, tolerance_m: 0.1,
     /// };
     /// assert!(DominanceParams::new(&c).is_ok());
@@ -124,7 +135,7 @@ impl DominanceParams {
         positive("attacker_max_speed_mps", c.attacker_max_speed_mps)?;
         positive("defender_planning_accel_mps2", c.defender_planning_accel_mps2)?;
         positive("drag_coeff", c.drag_coeff)?;
-        non_negative("protected_radius_m", c.protected_radius_m)?;
+        non_negative("min_centre_distance_m", c.min_centre_distance_m)?;
         non_negative("plane_radius_m", c.plane_radius_m)?;
         positive("tolerance_m", c.tolerance_m)?;
         Ok(Self { config: *config })
@@ -355,7 +366,7 @@ pub fn smooth_max_distance_derivatives(
 /// use stringnet_math::{Vec3, dominance::*, time_optimal::rest_to_rest_time_s};
 /// let p = DominanceParams::new(&DominanceConfig {
 ///     delta: 8.0, gathering_lead_s: 0.0, swarm_radius_m: 0.0, attacker_max_speed_mps: 1.0,
-///     defender_planning_accel_mps2: 21.02, drag_coeff: 0.2, protected_radius_m: 0.0,
+///     defender_planning_accel_mps2: 21.02, drag_coeff: 0.2, min_centre_distance_m: 0.0,
 ///     plane_radius_m: 0.0, tolerance_m: 0.1,
 /// }).unwrap();
 /// // One defender at P, centre 10 m out: f = 10 + T(10) = 10 + 1.523.
@@ -401,7 +412,7 @@ pub struct EstimatedBoundary {
 /// use stringnet_math::{Vec3, dominance::*, time_optimal::rest_to_rest_time_s};
 /// let p = DominanceParams::new(&DominanceConfig {
 ///     delta: 8.0, gathering_lead_s: 16.0, swarm_radius_m: 45.0, attacker_max_speed_mps: 6.0,
-///     defender_planning_accel_mps2: 16.8, drag_coeff: 0.2, protected_radius_m: 40.0,
+///     defender_planning_accel_mps2: 16.8, drag_coeff: 0.2, min_centre_distance_m: 40.0,
 ///     plane_radius_m: 0.0, tolerance_m: 0.1,
 /// }).unwrap();
 /// // A single defender at P: f increases, so the infimum is at R = ρ_p.
@@ -429,7 +440,7 @@ pub fn estimated_boundary_m(
 
 fn estimate_on_ray(ray: &RayGeometry, params: &DominanceParams) -> EstimatedBoundary {
     let c = &params.config;
-    let rho_p = c.protected_radius_m;
+    let rho_p = c.min_centre_distance_m;
     let r_star = ray.smooth_max_minimiser_m();
     if r_star <= rho_p {
         // f increases on [R*, ∞) ⊇ (ρ_p, ∞).
@@ -664,7 +675,7 @@ impl Ord for Interval {
 /// use stringnet_math::{Vec3, dominance::*};
 /// let p = DominanceParams::new(&DominanceConfig {
 ///     delta: 8.0, gathering_lead_s: 16.0, swarm_radius_m: 45.0, attacker_max_speed_mps: 6.0,
-///     defender_planning_accel_mps2: 16.8, drag_coeff: 0.2, protected_radius_m: 40.0,
+///     defender_planning_accel_mps2: 16.8, drag_coeff: 0.2, min_centre_distance_m: 40.0,
 ///     plane_radius_m: 30.0, tolerance_m: 0.1,
 /// }).unwrap();
 /// let defenders = [Vec3::new(50.0, 0.0, 0.0), Vec3::new(-50.0, 0.0, 0.0)];
@@ -736,7 +747,7 @@ fn search_on_ray(mut d: BottleneckOnRay<'_>, params: &DominanceParams) -> TrueBo
         offset + at_a.min(inner)
     };
 
-    let lo = c.protected_radius_m;
+    let lo = c.min_centre_distance_m;
     let d_lo = d.distance_m(lo);
     let mut best = (lo, value(lo, d_lo), d_lo);
     // Beyond R_hi, f_true(R) > offset + R > best.
@@ -894,7 +905,7 @@ mod tests {
             attacker_max_speed_mps: 6.0,
             defender_planning_accel_mps2: 0.8 * 21.0,
             drag_coeff: 0.2,
-            protected_radius_m: 40.0,
+            min_centre_distance_m: 40.0,
             plane_radius_m,
             tolerance_m: 0.1,
         }
@@ -1023,7 +1034,7 @@ mod tests {
             let p = DominanceParams::new(&c).unwrap();
             let e = estimated_boundary(u, &defenders, &p).unwrap();
             let ray = RayGeometry::new(u, &defenders, delta);
-            let lo = c.protected_radius_m;
+            let lo = c.min_centre_distance_m;
             let hi = f_on_ray(&ray, &p, lo) - p.offset_m();
             let n = 20_000;
             let h = (hi - lo) / n as f64;
@@ -1296,7 +1307,7 @@ mod tests {
         perms: &[Vec<usize>],
     ) -> bool {
         let c = p.config();
-        let (lo, hi) = (c.protected_radius_m / r.length(), 1.0 - c.swarm_radius_m / r.length());
+        let (lo, hi) = (c.min_centre_distance_m / r.length(), 1.0 - c.swarm_radius_m / r.length());
         let n = 3000;
         (1..n).any(|i| {
             let upsilon = lo + (hi - lo) * i as f64 / n as f64;
@@ -1344,7 +1355,7 @@ mod tests {
             }
             for short in [margin(t.lower_bound_m), 10.0, 50.0] {
                 let r = t.lower_bound_m - short;
-                if r > c.protected_radius_m + c.swarm_radius_m {
+                if r > c.min_centre_distance_m + c.swarm_radius_m {
                     prop_assert!(!in_dom_by_definition(u * r, &defenders, &slots, &p, &perms), "{r} m in Dom, {t:?}");
                 }
             }

@@ -6,11 +6,13 @@
 
 use crate::attackers::{AttackerModel, CheckedAttackerModel};
 use crate::perception::MeasurementNoise;
+pub use crate::scenario_error::ScenarioError;
+use crate::scenario_error::parse_config;
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::dynamics::AgentLimits;
 use stringnet_math::min_defenders::{
-    RadiusRule, StartRule, TABLE_MAX_N, min_defenders, relative_edges, sphere_radius_m, stored_r_rel_table,
+    RadiusRule, StartRule, TABLE_MAX_N, min_defenders, sphere_radius_m,
 };
 use stringnet_math::param::{ParamError, in_open_interval, non_negative, positive};
 
@@ -24,35 +26,6 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("close-start", include_str!("../../../scenarios/close-start.toml")),
     ("twelve-vs-four", include_str!("../../../scenarios/twelve-vs-four.toml")),
 ];
-
-/// Why a scenario could not be loaded. `Display` is one line naming the file and the field.
-#[derive(Debug, thiserror::Error)]
-pub enum ScenarioError {
-    /// The file could not be read.
-    #[error("{path}: cannot read scenario file: {reason}")]
-    Read {
-        /// The path as given.
-        path: String,
-        /// The operating system's reason.
-        reason: String,
-    },
-    /// The TOML did not parse into the schema (unknown field, wrong type, missing field).
-    #[error("{source_name}: {message}")]
-    Parse {
-        /// File path or bundled name.
-        source_name: String,
-        /// One-line message with the line number and field.
-        message: String,
-    },
-    /// A field is outside its allowed range.
-    #[error("{source_name}: {error}")]
-    Invalid {
-        /// File path or bundled name.
-        source_name: String,
-        /// The offending field.
-        error: ParamError,
-    },
-}
 
 /// A sphere in the world frame: the protected area `P` or the safe area `S`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -276,10 +249,7 @@ impl Scenario {
 
     /// Parses and validates TOML text; `source_name` names it in errors.
     pub fn from_toml(source_name: &str, text: &str) -> Result<Scenario, ScenarioError> {
-        let config: ScenarioConfig = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            source_name: source_name.to_owned(),
-            message: one_line_toml_error(text, &e),
-        })?;
+        let config = parse_config(source_name, text)?;
         config
             .validate()
             .map_err(|error| ScenarioError::Invalid { source_name: source_name.to_owned(), error })
@@ -296,48 +266,42 @@ pub fn load_scenario(name_or_path: &str) -> Result<Scenario, ScenarioError> {
     Scenario::from_toml(name_or_path, &text)
 }
 
-fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
-    let msg = e.message().replace('\n', " ");
-    let Some(span) = e.span() else { return msg };
-    let start = span.start.min(text.len());
-    let line = text[..start].matches('\n').count() + 1;
-    match field_at(text, start) {
-        Some(field) if !msg.contains(&field) => format!("line {line}: {field}: {msg}"),
-        _ => format!("line {line}: {msg}"),
-    }
-}
-
-/// The dotted name (`section.key`) of the field whose value contains byte `offset`: the nearest
-/// `key =` at or before it, under the last `[section]` header before that.
-fn field_at(text: &str, offset: usize) -> Option<String> {
-    let line_end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
-    let mut key = None;
-    let mut section = None;
-    for l in text[..line_end].lines().rev() {
-        let l = l.trim_start();
-        if key.is_none() {
-            if let Some((k, _)) = l.split_once('=') {
-                let k = k.trim();
-                if !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.') {
-                    key = Some(k.to_owned());
-                }
-            }
-        } else if let Some(h) = l.strip_prefix('[') {
-            section = Some(h.trim_start_matches('[').split(']').next().unwrap_or("").trim().to_owned());
-            break;
-        }
-    }
-    key.map(|k| match section {
-        Some(sec) if !sec.is_empty() => format!("{sec}.{k}"),
-        _ => k,
-    })
-}
-
 fn finite_vec(field: &str, v: [f64; 3]) -> Result<Vec3, ParamError> {
     if v.iter().all(|c| c.is_finite()) {
         Ok(Vec3::from_array(v))
     } else {
         Err(ParamError::new(field, format!("{v:?}"), "three finite numbers"))
+    }
+}
+
+/// The name becomes the directory `runs/<name>/`: one non-empty path component.
+fn check_name(name: &str) -> Result<(), ParamError> {
+    let is_component = !name.is_empty()
+        && name != "."
+        && name != ".."
+        && !name.chars().any(|c| c == '/' || c == '\\' || c.is_control());
+    if is_component {
+        Ok(())
+    } else {
+        Err(ParamError::new("name", format!("{name:?}"), "a non-empty name without '/', '\\' or control characters"))
+    }
+}
+
+/// `S` must not overlap `P`: `|c_s − c_p| ≥ ρ_s + ρ_p` (an attacker herded into an overlapping
+/// `S` would be inside `P`).
+fn check_areas_apart(protected: &BallConfig, safe: &BallConfig) -> Result<(), ParamError> {
+    let distance_m = Vec3::from_array(safe.centre_m).distance(Vec3::from_array(protected.centre_m));
+    let least_m = safe.radius_m + protected.radius_m;
+    if distance_m >= least_m {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            "safe_area.centre_m",
+            format!("{:?} ({distance_m:.2} m from protected_area.centre_m)", safe.centre_m),
+            format!(
+                "at least safe_area.radius_m + protected_area.radius_m = {least_m} m from protected_area.centre_m (S must not overlap P)"
+            ),
+        ))
     }
 }
 
@@ -349,10 +313,12 @@ impl ScenarioConfig {
         positive("time.dt_s", t.dt_s)?;
         positive("time.t_max_s", t.t_max_s)?;
         positive("time.record_every_s", t.record_every_s)?;
+        check_name(&self.name)?;
         for (section, ball) in [("protected_area", &self.protected_area), ("safe_area", &self.safe_area)] {
             finite_vec(&format!("{section}.centre_m"), ball.centre_m)?;
             positive(&format!("{section}.radius_m"), ball.radius_m)?;
         }
+        check_areas_apart(&self.protected_area, &self.safe_area)?;
         let attacker_limits = AgentLimits::new(self.attackers.max_accel_mps2, self.drag_coeff)
             .map_err(|e| e.within("attackers"))?;
         let defender_limits = AgentLimits::new(self.defenders.max_accel_mps2, self.drag_coeff)
@@ -441,29 +407,9 @@ impl ScenarioConfig {
                 ),
             ));
         }
-        // R_rel is not monotone in N: N_d itself must meet Condition 1, or the closing tolerance
-        // b_close = min(b_d, (R̄_sb − L_max)/2) is not positive and the net can never close.
-        let own_ratio = match stored_r_rel_table().iter().find(|r| r.n == n_d) {
-            Some(row) => row.r_max_rel,
-            None => {
-                relative_edges(n_d)
-                    .map_err(|e| {
-                        ParamError::new("defenders.positions_m", format!("{n_d} defenders"), e.to_string())
-                    })?
-                    .r_max_rel
-            }
-        };
-        if own_ratio * rho_sn_m >= s.max_edge_m {
-            return Err(ParamError::new(
-                "defenders.positions_m",
-                format!("{n_d} defenders"),
-                format!(
-                    "a number whose closed net meets Condition 1: the longest edge of {n_d} is {:.2} m >= stringnet.max_edge_m = {} (R_rel is not monotone in N; {min_defenders} works)",
-                    own_ratio * rho_sn_m,
-                    s.max_edge_m
-                ),
-            ));
-        }
+        // A team whose own sphere breaks Condition 1 (R_rel is not monotone in N) is not refused:
+        // its net is formed from the largest admissible subset (docs/paper_map.md, "Errors,
+        // validation and dominance").
 
         let g = &self.gathering;
         non_negative("gathering.lead_s", g.lead_s)?;
@@ -710,11 +656,72 @@ mod tests {
     }
 
     #[test]
-    fn a_defender_count_whose_own_net_breaks_condition_1_is_rejected() {
-        // R_rel is not monotone: 12 defenders pass (1.051 ρ) but 13 do not (86.66 m > 84.6 m).
+    fn a_defender_count_whose_own_net_breaks_condition_1_is_accepted() {
+        // R_rel is not monotone: 12 defenders meet Condition 1 (1.051 ρ) but 13 do not
+        // (86.66 m > 84.6 m); 13 are accepted, the net is formed from an admissible subset.
         assert!(Scenario::from_toml("12", &with_defenders(12)).is_ok());
-        let e = error_of(&with_defenders(13));
-        assert!(e.contains("defenders.positions_m") && e.contains("Condition 1"), "{e}");
+        assert!(Scenario::from_toml("13", &with_defenders(13)).is_ok());
+        let e = error_of(&with_defenders(11));
+        assert!(e.contains("defenders.positions_m") && e.contains("at least 12"), "{e}");
+    }
+
+    fn parse_error_of(text: &str) -> ScenarioError {
+        Scenario::from_toml("test.toml", text).expect_err("must be rejected")
+    }
+
+    #[test]
+    fn missing_field_names_its_full_dotted_path() {
+        let text = default_text().replace("radius_m = 40.0\n", "");
+        let e = parse_error_of(&text);
+        assert_eq!(e.field(), Some("protected_area.radius_m"), "{e}");
+        assert!(e.to_string().starts_with("test.toml: protected_area.radius_m: missing"), "{e}");
+        // A file with only a name blames the first missing section, not `name`.
+        let e = parse_error_of("name = \"x\"\n");
+        assert_eq!(e.field(), Some("protected_area"), "{e}");
+        let text = default_text().replace("[safe_area]", "[safe_area_typo]");
+        let e = parse_error_of(&text);
+        assert_eq!(e.field(), Some("safe_area_typo"), "{e}");
+    }
+
+    #[test]
+    fn type_errors_and_unknown_keys_name_the_full_path() {
+        let text = default_text().replace("[time]\n", "[time]\nwarp_factor = 9\n");
+        let e = parse_error_of(&text);
+        assert_eq!(e.field(), Some("time.warp_factor"), "{e}");
+        let text = default_text().replace("[-450.0, 100.0, 175.0]", "[-450.0, \"a\", 175.0]");
+        assert_eq!(parse_error_of(&text).field(), Some("attackers.positions_m[3][1]"));
+        let text = default_text().replace("seed = 1", "seed = -1");
+        assert_eq!(parse_error_of(&text).field(), Some("seed"));
+        let text = default_text().replace("[attackers]\n", "[attackers.model]\nkind = \"nope\"\n[attackers]\n");
+        let e = parse_error_of(&text);
+        assert!(e.field().is_some_and(|f| f.starts_with("attackers")), "{e}");
+        let text = format!("{}\n[attackers.model]\nkind = \"leader_follower\"\nwarp = 1\n", default_text());
+        let text = text.replace("[attackers]\n", "[attackers]\n");
+        let e = parse_error_of(&text);
+        assert_eq!(e.field(), Some("attackers.model.warp"), "{e}");
+        let text = format!("{}\n[attackers.model]\nkind = 3\n", default_text());
+        assert_eq!(parse_error_of(&text).field(), Some("attackers.model.kind"));
+        let text = format!("{}\n[attackers.model]\nsensing_radius_m = 1.0\n", default_text());
+        assert_eq!(parse_error_of(&text).field(), Some("attackers.model.kind"));
+    }
+
+    #[test]
+    fn safe_area_overlapping_protected_area_is_rejected() {
+        // |c_s − c_p| = 327.9 m: ρ_s = 280 m clears ρ_p = 40 m, 290 m does not.
+        let text = default_text().replace("radius_m = 100.0", "radius_m = 280.0");
+        assert!(Scenario::from_toml("t", &text).is_ok());
+        let text = default_text().replace("radius_m = 100.0", "radius_m = 290.0");
+        let e = parse_error_of(&text);
+        assert_eq!(e.field(), Some("safe_area.centre_m"), "{e}");
+        assert!(e.to_string().contains("must not overlap"), "{e}");
+    }
+
+    #[test]
+    fn a_name_that_is_not_one_path_component_is_rejected() {
+        for bad in ["", "..", "a/b", "a\\\\b"] {
+            let text = default_text().replace("name = \"default\"", &format!("name = \"{bad}\""));
+            assert_eq!(parse_error_of(&text).field(), Some("name"), "{bad:?}");
+        }
     }
 
     #[test]

@@ -1,5 +1,11 @@
-//! `stringnet dominance [SCENARIO] [--directions K] [--delta D] [--json] [--out DIR]`: the
-//! defenders' dominance regions around `P` (paper §V, Fig. 6; SPEC "Dominance region").
+//! `stringnet dominance [SCENARIO] [--paper] [--directions K] [--delta D] [--json] [--out DIR]`:
+//! the defenders' dominance regions around `P` (paper §V, Fig. 6; docs/paper_map.md "Dominance
+//! regions" and "Errors, validation and dominance").
+//!
+//! By default the regions are those of the gathering planner that `run` uses: its centres keep
+//! out of `ρ_p + k_pl ρ_sn + gathering.keep_out_extra_m`, so every start inside the reported
+//! `Dom_est` gives a feasible gathering plan. `--paper` gives the paper's definition, centres
+//! anywhere beyond `ρ_p`. Both regions of a mode use the same range of centres (Theorem 3).
 //!
 //! For K near-uniform directions (a Fibonacci sphere) it reports the estimated boundary
 //! `∂Dom_est` (eq. 16, the smooth-max bound) and the exact one `∂Dom` (best bottleneck assignment
@@ -29,8 +35,10 @@ use stringnet_math::dominance::{
     estimated_boundaries, fibonacci_directions, true_boundaries,
 };
 use stringnet_math::formation::formations;
+use stringnet_math::gathering::gathering_keep_out_m;
 use stringnet_math::mesh::closed_net_from_hull;
-use stringnet_sim::scenario::{Scenario, load_scenario};
+use crate::commands::run::scenario_from_args;
+use stringnet_sim::scenario::Scenario;
 
 /// The most directions accepted (the exact search costs ~50 µs per direction).
 pub const MAX_DIRECTIONS: usize = 200_000;
@@ -52,6 +60,10 @@ pub struct Args {
     /// Tolerance \[m\] of the exact boundary's certified search, > 0.
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub tolerance: f64,
+    /// The paper's regions (gathering centres anywhere beyond ρ_p) instead of those of the
+    /// planner that `run` uses (centres beyond its keep-out).
+    #[arg(long)]
+    pub paper: bool,
     /// Print the full result as JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -60,9 +72,32 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
+/// Whose gathering centres the regions are for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// The planner that `run` uses: centres at least its keep-out `ρ_p + k_pl ρ_sn + clearance`
+    /// from `P` (the default).
+    Planner,
+    /// The paper's definition: centres anywhere farther than `ρ_p` from `P` (`--paper`).
+    Paper,
+}
+
+impl Mode {
+    /// `planner` or `paper`, as in the JSON and CSV.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Planner => "planner",
+            Self::Paper => "paper",
+        }
+    }
+}
+
 /// The parameters as resolved from the scenario and the arguments.
 #[derive(Debug, Clone, Serialize)]
 pub struct Parameters {
+    /// Whose gathering centres: `planner` (default) or `paper`.
+    pub mode: Mode,
     /// δ.
     pub delta: f64,
     /// ΔT_g \[s\].
@@ -81,6 +116,11 @@ pub struct Parameters {
     pub protected_centre_m: [f64; 3],
     /// ρ_p \[m\].
     pub protected_radius_m: f64,
+    /// The planner's clearance beyond `ρ_p + k_pl ρ_sn` \[m\] (`gathering.keep_out_extra_m`).
+    pub keep_out_extra_m: f64,
+    /// `R_0`, the least distance of a gathering centre from `P` \[m\]: the keep-out
+    /// `ρ_p + k_pl ρ_sn + keep_out_extra_m` in `planner` mode, `ρ_p` in `paper` mode.
+    pub min_centre_distance_m: f64,
     /// ρ_sn \[m\].
     pub rho_sn_m: f64,
     /// k_pl of the planar formation.
@@ -136,8 +176,8 @@ pub struct Summary {
     pub theorem3_violations: usize,
     /// Directions whose exact search stopped before reaching its tolerance.
     pub uncertified: usize,
-    /// Directions whose exact witness centre is at `R = ρ_p` (the inner end of the range).
-    pub true_centre_at_protected_radius: usize,
+    /// Directions whose exact witness centre is at the inner end `R_0` of the centres' range.
+    pub true_centre_at_inner_end: usize,
     /// Bottleneck assignments solved by the exact search, in total.
     pub bottleneck_assignments: usize,
 }
@@ -189,14 +229,63 @@ pub struct Report {
     pub attackers: Option<AttackersStart>,
 }
 
-/// The planar formation the simulation uses, and ρ_sn, k_pl.
-fn plane_slots(scenario: &Scenario) -> Result<(Vec<Vec3>, f64)> {
-    let n = scenario.n_defenders();
-    let s = &scenario.config.stringnet;
-    let f = formations(n, scenario.rho_sn_m, 1.0).map_err(|e| anyhow!("formation of {n} defenders: {e}"))?;
-    let k_pl = (s.max_edge_m - s.plane_edge_margin_m) / f.hemisphere_max_edge_m();
-    let f = f.with_k_pl(k_pl)?;
-    Ok((f.plane_in_body, k_pl))
+/// What both regions of one mode are computed from.
+#[derive(Debug, Clone)]
+pub struct RegionInputs {
+    /// The defenders' start positions relative to `P` \[m\].
+    pub defenders_m: Vec<Vec3>,
+    /// The planar formation's slots that the simulation uses \[m; body\].
+    pub plane_slots_in_body: Vec<Vec3>,
+    /// k_pl of that formation.
+    pub k_pl: f64,
+    /// ρ_sn,p = k_pl ρ_sn \[m\].
+    pub plane_radius_m: f64,
+    /// The checked parameters (same for the estimate and the exact region).
+    pub params: DominanceParams,
+}
+
+/// The inputs of `mode`'s regions for `scenario`, with smooth-max exponent `delta` and exact-search
+/// tolerance `tolerance_m`. The plane, `k_pl`, the keep-out and the planning bound are derived as
+/// the simulation derives them for its gathering plan.
+pub fn region_inputs(scenario: &Scenario, mode: Mode, delta: f64, tolerance_m: f64) -> Result<RegionInputs> {
+    let c = &scenario.config;
+    let p_centre = Vec3::from_array(c.protected_area.centre_m);
+    let defenders_m: Vec<Vec3> =
+        c.defenders.positions_m.iter().map(|p| Vec3::from_array(*p) - p_centre).collect();
+    if defenders_m.is_empty() {
+        return Err(InputError(format!(
+            "{}: defenders.positions_m = []: the dominance region needs at least 1 defender",
+            c.name
+        ))
+        .into());
+    }
+    let n = defenders_m.len();
+    let s = &c.stringnet;
+    let unit =
+        formations(n, scenario.rho_sn_m, 1.0).map_err(|e| anyhow!("formation of {n} defenders: {e}"))?;
+    let k_pl = (s.max_edge_m - s.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
+    let plane = unit.with_k_pl(k_pl)?;
+    let plane_radius_m = plane.k_pl * scenario.rho_sn_m;
+    let min_centre_distance_m = match mode {
+        Mode::Planner => {
+            gathering_keep_out_m(c.protected_area.radius_m, plane_radius_m, c.gathering.keep_out_extra_m)
+        }
+        Mode::Paper => c.protected_area.radius_m,
+    };
+    let config = DominanceConfig {
+        delta,
+        gathering_lead_s: c.gathering.lead_s,
+        swarm_radius_m: c.stringnet.swarm_radius_m,
+        attacker_max_speed_mps: scenario.attacker_limits.max_speed_mps(),
+        defender_planning_accel_mps2: c.gathering.planning_margin * c.defenders.max_accel_mps2,
+        drag_coeff: c.drag_coeff,
+        min_centre_distance_m,
+        // The slots lie within k_pl ρ_sn; a hair more absorbs their rounding.
+        plane_radius_m: plane_radius_m * (1.0 + 1e-12),
+        tolerance_m,
+    };
+    let params = DominanceParams::new(&config).map_err(InputError::from)?;
+    Ok(RegionInputs { defenders_m, plane_slots_in_body: plane.plane_in_body, k_pl: plane.k_pl, plane_radius_m, params })
 }
 
 fn check_args(args: &Args) -> Result<(), InputError> {
@@ -218,33 +307,13 @@ fn check_args(args: &Args) -> Result<(), InputError> {
 /// Computes the report (no output).
 pub fn compute(args: &Args) -> Result<Report> {
     check_args(args)?;
-    let scenario = load_scenario(&args.scenario).map_err(|e| InputError(e.to_string()))?;
+    let scenario = scenario_from_args(&args.scenario, None)?;
     let c = &scenario.config;
     let p_centre = Vec3::from_array(c.protected_area.centre_m);
-    let defenders: Vec<Vec3> =
-        c.defenders.positions_m.iter().map(|p| Vec3::from_array(*p) - p_centre).collect();
-    if defenders.is_empty() {
-        return Err(InputError(format!(
-            "{}: defenders.positions_m = []: the dominance region needs at least 1 defender",
-            c.name
-        ))
-        .into());
-    }
-    let (slots, k_pl) = plane_slots(&scenario)?;
-    let plane_radius_m = k_pl * scenario.rho_sn_m;
-    let config = DominanceConfig {
-        delta: args.delta,
-        gathering_lead_s: c.gathering.lead_s,
-        swarm_radius_m: c.stringnet.swarm_radius_m,
-        attacker_max_speed_mps: scenario.attacker_limits.max_speed_mps(),
-        defender_planning_accel_mps2: c.gathering.planning_margin * c.defenders.max_accel_mps2,
-        drag_coeff: c.drag_coeff,
-        protected_radius_m: c.protected_area.radius_m,
-        // The slots lie within k_pl ρ_sn; a hair more absorbs their rounding.
-        plane_radius_m: plane_radius_m * (1.0 + 1e-12),
-        tolerance_m: args.tolerance,
-    };
-    let params = DominanceParams::new(&config).map_err(InputError::from)?;
+    let mode = if args.paper { Mode::Paper } else { Mode::Planner };
+    let RegionInputs { defenders_m: defenders, plane_slots_in_body: slots, k_pl, plane_radius_m, params } =
+        region_inputs(&scenario, mode, args.delta, args.tolerance)?;
+    let config = *params.config();
 
     let dirs = fibonacci_directions(args.directions).map_err(InputError::from)?;
     let est = estimated_boundaries(&dirs, &defenders, &params)?;
@@ -317,16 +386,14 @@ pub fn compute(args: &Args) -> Result<Report> {
         mean_gap_m: rows.iter().map(|r| r.r_est_m - r.r_true_m).sum::<f64>() / rows.len() as f64,
         theorem3_violations: rows.iter().filter(|r| r.r_true_m > r.r_est_m + args.tolerance).count(),
         uncertified: rows.iter().filter(|r| !r.certified).count(),
-        true_centre_at_protected_radius: rows
-            .iter()
-            .filter(|r| r.centre_true_m == config.protected_radius_m)
-            .count(),
+        true_centre_at_inner_end: rows.iter().filter(|r| r.centre_true_m == config.min_centre_distance_m).count(),
         bottleneck_assignments: tru.iter().map(|t| t.evaluations).sum(),
     };
     Ok(Report {
         scenario: c.name.clone(),
         n_defenders: defenders.len(),
         parameters: Parameters {
+            mode,
             delta: args.delta,
             gathering_lead_s: config.gathering_lead_s,
             swarm_radius_m: config.swarm_radius_m,
@@ -335,7 +402,9 @@ pub fn compute(args: &Args) -> Result<Report> {
             planning_margin: c.gathering.planning_margin,
             drag_coeff: c.drag_coeff,
             protected_centre_m: c.protected_area.centre_m,
-            protected_radius_m: config.protected_radius_m,
+            protected_radius_m: c.protected_area.radius_m,
+            keep_out_extra_m: c.gathering.keep_out_extra_m,
+            min_centre_distance_m: config.min_centre_distance_m,
             rho_sn_m: scenario.rho_sn_m,
             k_pl,
             plane_radius_m,
@@ -356,11 +425,12 @@ fn summary_text(r: &Report) -> String {
     let p = &r.parameters;
     let s = &r.summary;
     let header = format!(
-        "dominance regions of scenario '{}': {} defenders, {} directions\n  \
+        "dominance regions ({}) of scenario '{}': {} defenders, {} directions\n  \
          delta = {}, ΔT_g = {} s, ρ̄_ac = {} m, v̄_a = {:.3} m/s, planning ū = {:.3} m/s² ({} × ū_d), \
-         ρ_p = {} m, plane radius = {:.2} m\n  \
+         ρ_p = {} m, plane radius = {:.2} m, gathering centres beyond R_0 = {:.2} m\n  \
          ∂Dom_est: {:.1} … {:.1} m from P;  ∂Dom (exact, ±{} m): {:.1} … {:.1} m;  mean gap {:.1} m\n  \
-         Theorem 3 (Dom_est ⊆ Dom) violations: {};  uncertified: {};  exact witness at R = ρ_p in {} of {} directions",
+         Theorem 3 (Dom_est ⊆ Dom) violations: {};  uncertified: {};  exact witness at R = R_0 in {} of {} directions",
+        mode_text(p.mode),
         r.scenario,
         r.n_defenders,
         r.directions,
@@ -372,6 +442,7 @@ fn summary_text(r: &Report) -> String {
         p.planning_margin,
         p.protected_radius_m,
         p.plane_radius_m,
+        p.min_centre_distance_m,
         s.r_est_range_m[0],
         s.r_est_range_m[1],
         p.tolerance_m,
@@ -380,10 +451,18 @@ fn summary_text(r: &Report) -> String {
         s.mean_gap_m,
         s.theorem3_violations,
         s.uncertified,
-        s.true_centre_at_protected_radius,
+        s.true_centre_at_inner_end,
         r.directions,
     );
     format!("{header}\n{}", attackers_text(r))
+}
+
+/// The mode as the header names it.
+fn mode_text(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Planner => "planner: the gathering planner of `run`, with its keep-out",
+        Mode::Paper => "paper: the paper's definition, no keep-out",
+    }
 }
 
 /// The line on the scenario's own attackers.
@@ -423,15 +502,16 @@ fn table(r: &Report) -> String {
     t
 }
 
-/// `dominance.csv`: one row per direction.
+/// `dominance.csv`: one row per direction, the mode in the first column.
 pub fn csv(r: &Report) -> String {
     let mut s = String::from(
-        "theta_rad,phi_rad,r_est_m,r_true_m,r_true_lower_m,centre_est_m,centre_true_m,certified\n",
+        "mode,theta_rad,phi_rad,r_est_m,r_true_m,r_true_lower_m,centre_est_m,centre_true_m,certified\n",
     );
     for row in &r.rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{}",
+            r.parameters.mode.as_str(),
             row.theta_rad,
             row.phi_rad,
             row.r_est_m,
@@ -483,7 +563,8 @@ pub fn draw_figure(path: &Path, r: &Report) -> Result<()> {
             .margin(10, 0, 0, 0)
             .titled(
                 &format!(
-                    "Dominance regions, scenario '{}' (cf. paper Fig. 6): Dom_est and Dom lie outside their boundaries",
+                    "Dominance regions ({} mode), scenario '{}' (cf. paper Fig. 6): Dom_est and Dom lie outside their boundaries",
+                    r.parameters.mode.as_str(),
                     r.scenario
                 ),
                 (FONT, 24),
@@ -639,31 +720,140 @@ pub fn run(args: &Args) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+    use stringnet_math::dominance::estimated_boundary;
+    use stringnet_math::gathering::{GatheringPlan, GatheringProblem, GatheringSettings, plan_gathering};
+    use stringnet_sim::scenario::BUNDLED;
 
     fn args(directions: usize, delta: f64) -> Args {
-        Args { scenario: "default".into(), directions, delta, tolerance: 0.1, json: false, out: None }
+        Args { scenario: "default".into(), directions, delta, tolerance: 0.1, paper: false, json: false, out: None }
     }
 
     #[test]
-    fn default_scenario_satisfies_theorem3() {
-        let r = compute(&args(60, 8.0)).unwrap();
-        assert_eq!(r.rows.len(), 60);
-        assert_eq!(r.n_defenders, 20);
-        assert_eq!(r.summary.theorem3_violations, 0);
-        assert_eq!(r.summary.uncertified, 0);
-        for s in r.section_xy.iter().chain(&r.section_xz) {
-            assert!(s.r_true_m <= s.r_est_m + 0.1);
+    fn default_scenario_satisfies_theorem3_in_both_modes() {
+        for paper in [false, true] {
+            let r = compute(&Args { paper, ..args(60, 8.0) }).unwrap();
+            assert_eq!(r.rows.len(), 60);
+            assert_eq!(r.n_defenders, 20);
+            assert_eq!(r.summary.theorem3_violations, 0, "paper {paper}");
+            assert_eq!(r.summary.uncertified, 0);
+            for (row, s) in r.rows.iter().map(|w| (w.r_true_m, w.r_est_m)).chain(
+                r.section_xy.iter().chain(&r.section_xz).map(|s| (s.r_true_m, s.r_est_m)),
+            ) {
+                assert!(row <= s + 0.1, "paper {paper}: {row} > {s}");
+            }
+            // The defenders sit on the +x side: both boundaries are nearer P there.
+            let at = |a: f64| r.section_xy.iter().find(|s| (s.angle_rad - a).abs() < 1e-9).unwrap();
+            assert!(at(0.0).r_true_m < at(std::f64::consts::PI).r_true_m);
+            assert!(at(0.0).r_est_m < at(std::f64::consts::PI).r_est_m);
+            // The default attackers start about 481 m out: inside Dom in both modes; inside the
+            // paper's Dom_est, outside the planner's (536 m there: the estimate is sufficient,
+            // not necessary; the run's plan is feasible, with the lead that Dom shows).
+            let a = r.attackers.unwrap();
+            assert!((a.distance_m - 480.9).abs() < 0.1 && a.in_dom && a.in_dom_est == paper, "{a:?}");
+            let lines = csv(&r);
+            assert_eq!(lines.lines().count(), 61);
+            assert!(lines.starts_with("mode,theta_rad,phi_rad,r_est_m,r_true_m,"));
+            let mode = if paper { "paper" } else { "planner" };
+            assert!(lines.lines().skip(1).all(|l| l.starts_with(&format!("{mode},"))));
+            assert_eq!(r.parameters.mode.as_str(), mode);
         }
-        // The defenders sit on the +x side: both boundaries are nearer P there.
-        let at = |a: f64| r.section_xy.iter().find(|s| (s.angle_rad - a).abs() < 1e-9).unwrap();
-        assert!(at(0.0).r_true_m < at(std::f64::consts::PI).r_true_m);
-        assert!(at(0.0).r_est_m < at(std::f64::consts::PI).r_est_m);
-        // The default attackers start about 481 m out, inside both regions.
-        let a = r.attackers.unwrap();
-        assert!((a.distance_m - 480.9).abs() < 0.1 && a.in_dom_est && a.in_dom);
-        let lines = csv(&r);
-        assert_eq!(lines.lines().count(), 61);
-        assert!(lines.starts_with("theta_rad,phi_rad,r_est_m,r_true_m,"));
+    }
+
+    /// The planner's keep-out: R_0 = ρ_p + k_pl ρ_sn + 10 m ≈ 135 m for the default scenario,
+    /// where the paper takes ρ_p = 40 m; the planner's region is never larger than the paper's.
+    #[test]
+    fn planner_mode_keeps_gathering_centres_out_of_the_keep_out() {
+        let planner = compute(&args(40, 8.0)).unwrap();
+        let paper = compute(&Args { paper: true, ..args(40, 8.0) }).unwrap();
+        let p = &planner.parameters;
+        assert!((p.min_centre_distance_m - (40.0 + p.plane_radius_m + 10.0)).abs() < 1e-9, "{p:?}");
+        assert!(p.min_centre_distance_m > 130.0);
+        assert_eq!(paper.parameters.min_centre_distance_m, 40.0);
+        for (a, b) in planner.rows.iter().zip(&paper.rows) {
+            assert!(a.centre_est_m >= p.min_centre_distance_m && a.centre_true_m >= p.min_centre_distance_m);
+            assert!(a.r_est_m >= b.r_est_m - 1e-9 && a.r_true_m >= b.r_true_m - 0.1);
+        }
+        assert!(planner.rows.iter().zip(&paper.rows).any(|(a, b)| a.r_est_m > b.r_est_m + 50.0));
+    }
+
+    /// The gathering plan `run` makes at t = 0 for attackers whose centre starts at
+    /// `attackers_centre_m`, built as `Mission::new` builds it (formations at ρ_sn, the simulation's
+    /// `k_pl`, `GatheringProblem` and `GatheringSettings` from the scenario).
+    fn run_gathering_plan(scenario: &Scenario, attackers_centre_m: Vec3) -> GatheringPlan {
+        let cfg = &scenario.config;
+        let n_d = scenario.n_defenders();
+        let rho_sn = scenario.rho_sn_m;
+        let unit = formations(n_d, rho_sn, 1.0).unwrap();
+        let k_pl = (cfg.stringnet.max_edge_m - cfg.stringnet.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
+        let formations = unit.with_k_pl(k_pl).unwrap();
+        let defenders: Vec<Vec3> = cfg.defenders.positions_m.iter().map(|p| Vec3::from_array(*p)).collect();
+        plan_gathering(
+            &GatheringProblem {
+                defenders_m: &defenders,
+                plane_slots_in_body: &formations.plane_in_body,
+                attackers_centre_m,
+                protected_centre_m: Vec3::from_array(cfg.protected_area.centre_m),
+                protected_radius_m: cfg.protected_area.radius_m,
+                attackers_radius_m: cfg.stringnet.swarm_radius_m,
+                attackers_max_speed_mps: scenario.attacker_limits.max_speed_mps(),
+                defenders_max_accel_mps2: cfg.defenders.max_accel_mps2,
+                drag_coeff: cfg.drag_coeff,
+                plane_radius_m: formations.k_pl * rho_sn,
+            },
+            &GatheringSettings {
+                planning_margin: cfg.gathering.planning_margin,
+                lead_time_s: cfg.gathering.lead_s,
+                keep_out_clearance_m: cfg.gathering.keep_out_extra_m,
+                ..GatheringSettings::default()
+            },
+        )
+        .unwrap()
+    }
+
+    fn bundled(k: usize) -> Scenario {
+        let (name, text) = BUNDLED[k % BUNDLED.len()];
+        Scenario::from_toml(name, text).unwrap()
+    }
+
+    /// Regression: the paper's `Dom_est` (centres from ρ_p) contains starts for which `run`'s
+    /// planner (centres beyond its keep-out) flags `gathering_infeasible`; that is why the
+    /// default mode is the planner's.
+    #[test]
+    fn paper_dom_est_contains_starts_the_planner_cannot_gather_for() {
+        let scenario = bundled(0);
+        let inputs = region_inputs(&scenario, Mode::Paper, 8.0, 0.1).unwrap();
+        let p_centre = Vec3::from_array(scenario.config.protected_area.centre_m);
+        let infeasible = fibonacci_directions(40)
+            .unwrap()
+            .into_iter()
+            .filter(|u| {
+                let e = estimated_boundary(*u, &inputs.defenders_m, &inputs.params).unwrap();
+                !run_gathering_plan(&scenario, p_centre + *u * (e.boundary_m + 1.0)).feasible
+            })
+            .count();
+        assert!(infeasible >= 10, "only {infeasible} of 40 directions");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(160))]
+
+        /// Every start inside the reported `Dom_est` (planner mode), along any direction and at
+        /// any distance beyond its boundary, gives a gathering plan of `run` that is feasible.
+        #[test]
+        fn every_start_inside_the_planner_dom_est_gathers_in_time(
+            k in 0..BUNDLED.len(), z in -1.0..1.0f64, phi in 0.0..std::f64::consts::TAU,
+            beyond_m in prop_oneof![0.001..1.0f64, 1.0..800.0f64],
+        ) {
+            let scenario = bundled(k);
+            let inputs = region_inputs(&scenario, Mode::Planner, 8.0, 0.1).unwrap();
+            let r = (1.0 - z * z).sqrt();
+            let u = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+            let e = estimated_boundary(u, &inputs.defenders_m, &inputs.params).unwrap();
+            let p_centre = Vec3::from_array(scenario.config.protected_area.centre_m);
+            let plan = run_gathering_plan(&scenario, p_centre + u * (e.boundary_m + beyond_m));
+            prop_assert!(plan.feasible, "{}: u {u:?}, {} m beyond {e:?}: lead {} s", scenario.config.name, beyond_m, plan.lead_s);
+        }
     }
 
     #[test]
