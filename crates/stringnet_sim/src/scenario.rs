@@ -11,9 +11,7 @@ use crate::scenario_error::parse_config;
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::dynamics::AgentLimits;
-use stringnet_math::min_defenders::{
-    RadiusRule, StartRule, TABLE_MAX_N, min_defenders, sphere_radius_m,
-};
+use stringnet_math::min_defenders::{RadiusRule, StartRule, TABLE_MAX_N, min_defenders, sphere_radius_m};
 use stringnet_math::param::{ParamError, in_open_interval, non_negative, positive};
 
 /// The bundled scenarios: (name, TOML text). The first is the default.
@@ -283,7 +281,11 @@ fn check_name(name: &str) -> Result<(), ParamError> {
     if is_component {
         Ok(())
     } else {
-        Err(ParamError::new("name", format!("{name:?}"), "a non-empty name without '/', '\\' or control characters"))
+        Err(ParamError::new(
+            "name",
+            format!("{name:?}"),
+            "a non-empty name without '/', '\\' or control characters",
+        ))
     }
 }
 
@@ -323,6 +325,17 @@ impl ScenarioConfig {
             .map_err(|e| e.within("attackers"))?;
         let defender_limits = AgentLimits::new(self.defenders.max_accel_mps2, self.drag_coeff)
             .map_err(|e| e.within("defenders"))?;
+        for (section, limits) in [("attackers", &attacker_limits), ("defenders", &defender_limits)] {
+            if !limits.max_speed_mps().is_finite() {
+                return Err(ParamError::new(
+                    "drag_coeff",
+                    self.drag_coeff,
+                    format!(
+                        "large enough that the {section}' top speed sqrt(max_accel_mps2 / drag_coeff) is finite"
+                    ),
+                ));
+            }
+        }
         if self.attackers.max_accel_mps2 >= self.defenders.max_accel_mps2 {
             return Err(ParamError::new(
                 "attackers.max_accel_mps2",
@@ -692,7 +705,8 @@ mod tests {
         assert_eq!(parse_error_of(&text).field(), Some("attackers.positions_m[3][1]"));
         let text = default_text().replace("seed = 1", "seed = -1");
         assert_eq!(parse_error_of(&text).field(), Some("seed"));
-        let text = default_text().replace("[attackers]\n", "[attackers.model]\nkind = \"nope\"\n[attackers]\n");
+        let text =
+            default_text().replace("[attackers]\n", "[attackers.model]\nkind = \"nope\"\n[attackers]\n");
         let e = parse_error_of(&text);
         assert!(e.field().is_some_and(|f| f.starts_with("attackers")), "{e}");
         let text = format!("{}\n[attackers.model]\nkind = \"leader_follower\"\nwarp = 1\n", default_text());

@@ -158,7 +158,9 @@ fn dotted(path: &serde_path_to_error::Path) -> String {
 
 /// serde's message names the key of a missing field and of an unknown key: `(key, message without the key)`.
 fn named_key(message: &str) -> Option<(String, String)> {
-    for (prefix, what) in [("missing field `", "missing (a required field)"), ("unknown field `", "unknown key")] {
+    for (prefix, what) in
+        [("missing field `", "missing (a required field)"), ("unknown field `", "unknown key")]
+    {
         if let Some(rest) = message.strip_prefix(prefix) {
             let (key, tail) = rest.split_once('`')?;
             let tail = tail.trim_start_matches([',', ' ']);

@@ -21,6 +21,7 @@
 //! without it a table (or `--json`) goes to stdout.
 
 use crate::InputError;
+use crate::commands::run::scenario_from_args;
 use crate::figures::net3d::{Camera, FaceStyle, Framing, Scene3d, draw_scene};
 use crate::figures::{FONT, draw_error, render_png};
 use crate::output::Staged;
@@ -37,7 +38,6 @@ use stringnet_math::dominance::{
 use stringnet_math::formation::formations;
 use stringnet_math::gathering::gathering_keep_out_m;
 use stringnet_math::mesh::closed_net_from_hull;
-use crate::commands::run::scenario_from_args;
 use stringnet_sim::scenario::Scenario;
 
 /// The most directions accepted (the exact search costs ~50 µs per direction).
@@ -285,7 +285,13 @@ pub fn region_inputs(scenario: &Scenario, mode: Mode, delta: f64, tolerance_m: f
         tolerance_m,
     };
     let params = DominanceParams::new(&config).map_err(InputError::from)?;
-    Ok(RegionInputs { defenders_m, plane_slots_in_body: plane.plane_in_body, k_pl: plane.k_pl, plane_radius_m, params })
+    Ok(RegionInputs {
+        defenders_m,
+        plane_slots_in_body: plane.plane_in_body,
+        k_pl: plane.k_pl,
+        plane_radius_m,
+        params,
+    })
 }
 
 fn check_args(args: &Args) -> Result<(), InputError> {
@@ -386,7 +392,10 @@ pub fn compute(args: &Args) -> Result<Report> {
         mean_gap_m: rows.iter().map(|r| r.r_est_m - r.r_true_m).sum::<f64>() / rows.len() as f64,
         theorem3_violations: rows.iter().filter(|r| r.r_true_m > r.r_est_m + args.tolerance).count(),
         uncertified: rows.iter().filter(|r| !r.certified).count(),
-        true_centre_at_inner_end: rows.iter().filter(|r| r.centre_true_m == config.min_centre_distance_m).count(),
+        true_centre_at_inner_end: rows
+            .iter()
+            .filter(|r| r.centre_true_m == config.min_centre_distance_m)
+            .count(),
         bottleneck_assignments: tru.iter().map(|t| t.evaluations).sum(),
     };
     Ok(Report {
@@ -726,7 +735,15 @@ mod tests {
     use stringnet_sim::scenario::BUNDLED;
 
     fn args(directions: usize, delta: f64) -> Args {
-        Args { scenario: "default".into(), directions, delta, tolerance: 0.1, paper: false, json: false, out: None }
+        Args {
+            scenario: "default".into(),
+            directions,
+            delta,
+            tolerance: 0.1,
+            paper: false,
+            json: false,
+            out: None,
+        }
     }
 
     #[test]
@@ -737,9 +754,12 @@ mod tests {
             assert_eq!(r.n_defenders, 20);
             assert_eq!(r.summary.theorem3_violations, 0, "paper {paper}");
             assert_eq!(r.summary.uncertified, 0);
-            for (row, s) in r.rows.iter().map(|w| (w.r_true_m, w.r_est_m)).chain(
-                r.section_xy.iter().chain(&r.section_xz).map(|s| (s.r_true_m, s.r_est_m)),
-            ) {
+            for (row, s) in r
+                .rows
+                .iter()
+                .map(|w| (w.r_true_m, w.r_est_m))
+                .chain(r.section_xy.iter().chain(&r.section_xz).map(|s| (s.r_true_m, s.r_est_m)))
+            {
                 assert!(row <= s + 0.1, "paper {paper}: {row} > {s}");
             }
             // The defenders sit on the +x side: both boundaries are nearer P there.
@@ -785,7 +805,8 @@ mod tests {
         let n_d = scenario.n_defenders();
         let rho_sn = scenario.rho_sn_m;
         let unit = formations(n_d, rho_sn, 1.0).unwrap();
-        let k_pl = (cfg.stringnet.max_edge_m - cfg.stringnet.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
+        let k_pl =
+            (cfg.stringnet.max_edge_m - cfg.stringnet.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
         let formations = unit.with_k_pl(k_pl).unwrap();
         let defenders: Vec<Vec3> = cfg.defenders.positions_m.iter().map(|p| Vec3::from_array(*p)).collect();
         plan_gathering(
