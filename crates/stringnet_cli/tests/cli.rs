@@ -237,3 +237,39 @@ fn figures_writes_three_png_and_three_csv() {
     assert_eq!(std::fs::read_dir(&out_dir).unwrap().count(), 6);
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
 }
+
+/// Every command that reads a scenario (`run`, `dominance`) names the file and the field's full
+/// dotted path, exit 2, nothing written. Regression: a missing `protected_area.radius_m` was
+/// reported as `time.record_every_s: missing field radius_m`, and a file with only `name`
+/// blamed `name`.
+#[test]
+fn scenario_errors_name_the_file_and_the_full_dotted_path() {
+    let dir = temp_dir("scenario-errors");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/default.toml"))
+        .unwrap();
+    let cases = [
+        ("no-radius.toml", text.replacen("radius_m = 40.0\n", "", 1), "protected_area.radius_m: missing"),
+        ("only-name.toml", "name = \"x\"\n".to_owned(), "only-name.toml: protected_area: missing"),
+        ("typo.toml", text.replace("[time]\n", "[time]\nwarp = 2\n"), "time.warp: unknown key"),
+        ("type.toml", text.replace("dt_s = 0.01", "dt_s = \"fast\""), "time.dt_s: invalid type"),
+        ("nan.toml", text.replace("lead_s = 16.0", "lead_s = nan"), "gathering.lead_s = NaN"),
+        ("overlap.toml", text.replace("radius_m = 100.0", "radius_m = 290.0"), "safe_area.centre_m"),
+        (
+            "slow.toml",
+            text.replace("max_accel_mps2 = 7.2", "max_accel_mps2 = 30.0"),
+            "attackers.max_accel_mps2",
+        ),
+    ];
+    for (file, body, needle) in cases {
+        let path = dir.join(file);
+        std::fs::write(&path, body).unwrap();
+        for command in ["run", "dominance"] {
+            let out_dir = dir.join(format!("out-{command}-{file}"));
+            let args = [command, path.to_str().unwrap(), "--out", out_dir.to_str().unwrap()];
+            assert_input_error(&args, needle);
+            assert_input_error(&args, file);
+            assert!(!out_dir.exists(), "{command} {file} wrote {}", out_dir.display());
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

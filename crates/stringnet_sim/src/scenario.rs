@@ -730,6 +730,20 @@ mod tests {
         assert!(e.to_string().contains("must not overlap"), "{e}");
     }
 
+    /// A swarm outside the defenders' sensing range at t = 0 is not bad input (the defenders
+    /// wait until they sense it).
+    #[test]
+    fn a_swarm_beyond_the_sensing_range_validates() {
+        let text = default_text().replace("sensing_radius_m = 1000.0", "sensing_radius_m = 300.0");
+        assert!(Scenario::from_toml("t", &text).is_ok());
+    }
+
+    #[test]
+    fn a_drag_so_small_that_top_speeds_overflow_is_rejected() {
+        let text = default_text().replace("drag_coeff = 0.2", "drag_coeff = 1e-308");
+        assert_eq!(parse_error_of(&text).field(), Some("drag_coeff"));
+    }
+
     #[test]
     fn a_name_that_is_not_one_path_component_is_rejected() {
         for bad in ["", "..", "a/b", "a\\\\b"] {
