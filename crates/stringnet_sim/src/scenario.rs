@@ -708,9 +708,14 @@ mod tests {
         let text =
             default_text().replace("[attackers]\n", "[attackers.model]\nkind = \"nope\"\n[attackers]\n");
         let e = parse_error_of(&text);
-        assert!(e.field().is_some_and(|f| f.starts_with("attackers")), "{e}");
+        assert_eq!(e.field(), Some("attackers.model.kind"), "{e}");
+        assert!(e.to_string().contains("unknown variant"), "{e}");
+        // Inside the (internally tagged) model, a wrong type names the model's key.
+        let model = "[attackers.model]\nleader_goal_gain = \"high\"\nkind = \"leader_follower\"\n";
+        let e = parse_error_of(&format!("{}\n{model}", default_text()));
+        assert_eq!(e.field(), Some("attackers.model.leader_goal_gain"), "{e}");
+        assert!(e.to_string().contains("invalid type"), "{e}");
         let text = format!("{}\n[attackers.model]\nkind = \"leader_follower\"\nwarp = 1\n", default_text());
-        let text = text.replace("[attackers]\n", "[attackers]\n");
         let e = parse_error_of(&text);
         assert_eq!(e.field(), Some("attackers.model.warp"), "{e}");
         let text = format!("{}\n[attackers.model]\nkind = 3\n", default_text());

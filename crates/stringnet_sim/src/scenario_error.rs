@@ -102,7 +102,7 @@ pub(crate) fn parse_config(source_name: &str, text: &str) -> Result<ScenarioConf
         Ok(config) => return Ok(config),
         Err(error) => error,
     };
-    let mut field = dotted(error.path());
+    let field = dotted(error.path());
     let inner = error.into_inner();
     let (field, message, key_in_text) = match named_key(inner.message()) {
         Some((key, rest)) => {
@@ -110,11 +110,10 @@ pub(crate) fn parse_config(source_name: &str, text: &str) -> Result<ScenarioConf
             (join(&field, &key), rest, unknown)
         }
         None => {
-            if field == MODEL_PATH {
-                if let Some((key, message)) = isolate_model_key(text) {
-                    field = join(MODEL_PATH, &key);
-                    return Err(parse_error(field, None, message));
-                }
+            if field == MODEL_PATH
+                && let Some((key, message)) = isolate_model_key(text)
+            {
+                return Err(parse_error(join(MODEL_PATH, &key), None, message));
             }
             (field, inner.message().to_owned(), true)
         }
