@@ -3,11 +3,14 @@
 //! No I/O, no clock, no global random state: every function here is a pure function of its
 //! arguments (random searches take an explicit seed). Simulation state lives in `stringnet_sim`.
 
+pub mod allocation;
 pub mod assignment;
 pub mod attitude;
 pub mod avoidance;
+pub mod clusters;
 pub mod dominance;
 pub mod dynamics;
+pub mod enclosing_ball;
 pub mod formation;
 pub mod gathering;
 pub mod geometry;
