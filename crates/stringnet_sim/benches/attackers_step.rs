@@ -98,6 +98,7 @@ fn bench_policies(c: &mut Criterion) {
             net_faces: &cs.faces,
             protected_centre_m: Vec3::ZERO,
             herding_started: false,
+            time_s: 0.0,
         };
         for (label, model) in [
             ("leader_follower", AttackerModel::LeaderFollower(LeaderFollowerParams::default())),

@@ -692,6 +692,7 @@ impl Mission {
             net_faces: &self.world.net.topology.faces,
             protected_centre_m: self.protected_centre_m,
             herding_started: matches!(self.world.phase, Phase::Herding(_)),
+            time_s: self.world.t_s,
         };
         self.policy.commands(&view, &mut self.world.attacker_inputs_mps2);
     }

@@ -406,6 +406,9 @@ impl ScenarioConfig {
             }
         }
         let attacker_model = self.attackers.model.check().map_err(|e| e.within("attackers.model"))?;
+        attacker_model
+            .check_attacker_count(self.attackers.positions_m.len())
+            .map_err(|e| e.within("attackers.model"))?;
 
         let s = &self.stringnet;
         positive("stringnet.max_edge_m", s.max_edge_m)?;

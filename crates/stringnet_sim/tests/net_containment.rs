@@ -80,6 +80,7 @@ fn run_one(goal_dir: Vec3, motion: NetMotion, start_offset: Vec3, steps: usize) 
             net_faces: &net.faces,
             protected_centre_m: goal,
             herding_started: true,
+            time_s: 0.0,
         };
         policy.commands(&view, &mut u);
         let before = r;

@@ -510,6 +510,7 @@ mod tests {
             net_faces: faces,
             protected_centre_m: Vec3::ZERO,
             herding_started: herding,
+            time_s: 0.0,
         }
     }
 

@@ -10,22 +10,43 @@
 //! - [`leader_follower`]: the authors' own leader–follower model (digest §4.2, [CODE]
 //!   `controlAttacker4.m`) ported to 3D; risk-averse (repelled by defenders and the net);
 //! - [`straight_to_goal`]: non-risk-averse, full speed straight at `P`, goal kept during herding,
-//!   stopped only by the physical net (SPEC "Attackers").
+//!   stopped only by the physical net (SPEC "Attackers");
+//! - the adversarial models (`docs/paper_map.md`, "Adversarial attackers, clusters, allocation
+//!   (issue 10)"), all deciding only from what the swarm senses, bounded by `ū_a`, not repelled by
+//!   nets: [`evade`] (around the defenders' bounding ball), [`split`] (in 2–4 groups on different
+//!   sides), [`feint`] (hold a standoff, dash once the defenders stop), [`altitude`] (over or
+//!   under), [`press`] (push at the net from inside), [`scripted`] (red-team waypoints). Their
+//!   shared kernels are in [`steer`].
 //!
 //! # References
 //! - Zhang, Chipade, Panagou, *Herding an adversarial swarm in three-dimensional spaces*, ACC 2021, §II.
 //! - Chipade, Panagou, IEEE T-RO 37(6), 2021, §II-C; the authors' MATLAB code
 //!   `vishnuchipade/StringNet_Herding` (`controlAttacker4.m`, `AllParameters.m`).
 
+pub mod altitude;
+pub mod evade;
+pub mod feint;
 pub mod leader_follower;
+pub mod press;
+pub mod scripted;
+pub mod split;
+pub mod steer;
 pub mod straight_to_goal;
+#[cfg(test)]
+mod test_support;
 
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::dynamics::AgentLimits;
 use stringnet_math::param::ParamError;
 
+pub use altitude::{AltitudeParams, VerticalDirection};
+pub use evade::{Evade, EvadeParams, SideRule};
+pub use feint::{Feint, FeintParams};
 pub use leader_follower::{LeaderFollower, LeaderFollowerChecked, LeaderFollowerParams};
+pub use press::{Press, PressParams, PressTarget};
+pub use scripted::{ScriptGroup, Scripted, ScriptedParams};
+pub use split::{Split, SplitParams};
 pub use straight_to_goal::{StraightToGoal, StraightToGoalParams};
 
 /// What the attackers can sense at one step, from the frozen snapshot. A policy must use only
@@ -48,6 +69,8 @@ pub struct AttackerView<'a> {
     /// Whether the defenders have started herding (the leader–follower model then drops its goal
     /// term, as [CODE] does with `flagHerd`).
     pub herding_started: bool,
+    /// Mission time [s] (the feint's wait and the scripted groups' start times).
+    pub time_s: f64,
 }
 
 /// An attacker behaviour: commands for every attacker from what they sense.
@@ -57,8 +80,9 @@ pub trait AttackerPolicy: std::fmt::Debug + Send {
     fn commands(&mut self, view: &AttackerView<'_>, out: &mut [Vec3]);
 }
 
-/// The attacker model of a scenario (`[attackers.model]`, `kind = "leader_follower"` (default)
-/// or `"straight_to_goal"`; every parameter optional, defaults documented per field).
+/// The attacker model of a scenario (`[attackers.model]`, `kind = "leader_follower"` (default),
+/// `"straight_to_goal"`, `"evade"`, `"split"`, `"feint"`, `"altitude"`, `"press"` or
+/// `"scripted"`; every parameter optional, defaults documented per field).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum AttackerModel {
@@ -66,6 +90,18 @@ pub enum AttackerModel {
     LeaderFollower(LeaderFollowerParams),
     /// Non-risk-averse: straight at `P` at full speed, no repulsion.
     StraightToGoal(StraightToGoalParams),
+    /// Around the defenders' bounding ball.
+    Evade(EvadeParams),
+    /// In groups, on different sides of the defenders.
+    Split(SplitParams),
+    /// Holds a standoff, dashes once the defenders stop.
+    Feint(FeintParams),
+    /// Over or under the defenders.
+    Altitude(AltitudeParams),
+    /// Straight at `P`, then pushes at the net from inside.
+    Press(PressParams),
+    /// Red-team waypoint groups.
+    Scripted(ScriptedParams),
 }
 
 impl Default for AttackerModel {
@@ -86,6 +122,12 @@ pub struct CheckedAttackerModel {
 enum Prepared {
     LeaderFollower(Box<LeaderFollowerChecked>),
     StraightToGoal(StraightToGoalParams),
+    Evade(EvadeParams),
+    Split(SplitParams),
+    Feint(FeintParams),
+    Altitude(AltitudeParams),
+    Press(PressParams),
+    Scripted(ScriptedParams),
 }
 
 impl AttackerModel {
@@ -98,6 +140,30 @@ impl AttackerModel {
                 p.check()?;
                 Prepared::StraightToGoal(*p)
             }
+            Self::Evade(p) => {
+                p.check()?;
+                Prepared::Evade(*p)
+            }
+            Self::Split(p) => {
+                p.check()?;
+                Prepared::Split(*p)
+            }
+            Self::Feint(p) => {
+                p.check()?;
+                Prepared::Feint(*p)
+            }
+            Self::Altitude(p) => {
+                p.check()?;
+                Prepared::Altitude(*p)
+            }
+            Self::Press(p) => {
+                p.check()?;
+                Prepared::Press(*p)
+            }
+            Self::Scripted(p) => {
+                p.check()?;
+                Prepared::Scripted(p.clone())
+            }
         };
         Ok(CheckedAttackerModel { model: self.clone(), prepared })
     }
@@ -109,12 +175,27 @@ impl CheckedAttackerModel {
         &self.model
     }
 
+    /// Check the parameters that depend on the number of attackers `n` (the scripted groups'
+    /// member indices); the error names the field.
+    pub fn check_attacker_count(&self, n: usize) -> Result<(), ParamError> {
+        match &self.prepared {
+            Prepared::Scripted(p) => p.check_members(n),
+            _ => Ok(()),
+        }
+    }
+
     /// The policy for a swarm starting at `initial_positions_m` (the leader–follower model keeps
     /// the followers' initial offsets to the leader) with the attackers' limits `ū_a`, `C_D`.
     pub fn build(&self, limits: AgentLimits, initial_positions_m: &[Vec3]) -> Box<dyn AttackerPolicy> {
         match &self.prepared {
             Prepared::LeaderFollower(p) => Box::new(LeaderFollower::new(p, limits, initial_positions_m)),
             Prepared::StraightToGoal(p) => Box::new(StraightToGoal::new(p, limits)),
+            Prepared::Evade(p) => Box::new(Evade::new(p, limits, SideRule::Shortest)),
+            Prepared::Split(p) => Box::new(Split::new(p, limits)),
+            Prepared::Feint(p) => Box::new(Feint::new(p, limits)),
+            Prepared::Altitude(p) => Box::new(p.build(limits)),
+            Prepared::Press(p) => Box::new(Press::new(p, limits)),
+            Prepared::Scripted(p) => Box::new(Scripted::new(p, limits, initial_positions_m)),
         }
     }
 }
@@ -136,6 +217,71 @@ mod tests {
             toml::from_str::<AttackerModel>("kind = \"leader_follower\"\nsensing_radius = 1.0").unwrap_err();
         assert!(e.to_string().contains("sensing_radius"), "{e}");
         assert!(toml::from_str::<AttackerModel>("kind = \"greedy\"").is_err());
+    }
+
+    #[test]
+    fn adversarial_models_read_their_spec_parameters_and_reject_unknown_keys() {
+        let parse = |s: &str| toml::from_str::<AttackerModel>(s);
+        let AttackerModel::Evade(e) = parse("kind = \"evade\"").unwrap() else { panic!("evade") };
+        assert_eq!((e.sensing_radius_m, e.trigger_distance_m, e.clearance_m), (400.0, 250.0, 60.0));
+        let AttackerModel::Split(s) = parse("kind = \"split\"\ngroups = 3").unwrap() else { panic!("split") };
+        assert_eq!(s.groups, 3);
+        let AttackerModel::Feint(f) = parse("kind = \"feint\"").unwrap() else { panic!("feint") };
+        assert_eq!((f.standoff_m, f.wait_s), (220.0, 5.0));
+        let AttackerModel::Altitude(a) = parse("kind = \"altitude\"\ndirection = \"down\"").unwrap() else {
+            panic!("altitude")
+        };
+        assert_eq!(a.direction, VerticalDirection::Down);
+        let AttackerModel::Press(p) = parse("kind = \"press\"\ntarget = \"vertex\"").unwrap() else {
+            panic!("press")
+        };
+        assert_eq!(p.target, PressTarget::Vertex);
+        let scripted = "kind = \"scripted\"\n[[groups]]\nmembers = [0, 1, 2]\nstart_s = 0.0\n\
+                        waypoints_m = [[-300.0, 300.0, 150.0], [-100.0, 250.0, 60.0]]";
+        let AttackerModel::Scripted(sc) = parse(scripted).unwrap() else { panic!("scripted") };
+        assert_eq!(sc.groups[0].members, vec![0, 1, 2]);
+        let checked = AttackerModel::Scripted(sc).check().unwrap();
+        assert!(checked.check_attacker_count(3).is_ok());
+        assert_eq!(checked.check_attacker_count(2).unwrap_err().field, "groups[0].members[2]");
+        for bad in [
+            "kind = \"evade\"\nclearance = 1.0",
+            "kind = \"split\"\ngroup = 2",
+            "kind = \"feint\"\nstandoff = 1.0",
+            "kind = \"altitude\"\ndirection = \"sideways\"",
+            "kind = \"press\"\ntarget = \"face\"",
+            "kind = \"scripted\"\n[[groups]]\nmembers = [0]\nwaypoints_m = [[0.0, 0.0, 0.0]]\nspeed = 1.0",
+        ] {
+            assert!(parse(bad).is_err(), "{bad}");
+        }
+        let field = |m: AttackerModel| m.check().unwrap_err().field;
+        assert_eq!(
+            field(AttackerModel::Evade(EvadeParams { clearance_m: -1.0, ..EvadeParams::default() })),
+            "clearance_m"
+        );
+        assert_eq!(
+            field(AttackerModel::Split(SplitParams { groups: 1, ..SplitParams::default() })),
+            "groups"
+        );
+        assert_eq!(
+            field(AttackerModel::Feint(FeintParams { standoff_m: 0.0, ..FeintParams::default() })),
+            "standoff_m"
+        );
+        assert_eq!(
+            field(AttackerModel::Altitude(AltitudeParams {
+                trigger_distance_m: f64::NAN,
+                ..AltitudeParams::default()
+            })),
+            "trigger_distance_m"
+        );
+        assert_eq!(
+            field(AttackerModel::Press(PressParams { sensing_radius_m: -5.0, ..PressParams::default() })),
+            "sensing_radius_m"
+        );
+        let empty = ScriptedParams {
+            groups: vec![ScriptGroup { members: vec![0], start_s: 0.0, waypoints_m: vec![] }],
+            ..ScriptedParams::default()
+        };
+        assert_eq!(field(AttackerModel::Scripted(empty)), "groups[0].waypoints_m");
     }
 
     #[test]

@@ -92,6 +92,7 @@ mod tests {
                 net_faces: &[],
                 protected_centre_m: Vec3::ZERO,
                 herding_started: true,
+                time_s: 0.0,
             };
             pol.commands(&view, &mut u);
             assert!(u[0].length() <= 7.2 + 1e-12);
