@@ -334,6 +334,33 @@ pub fn largest_admissible_team(n_defenders: usize, rho_sn_m: f64, max_edge_m: f6
     })
 }
 
+/// The largest team `M ≤ n_defenders` that is admissible ([`largest_admissible_team`]'s
+/// criterion) and whose slots are all more than
+/// [`DEFENDER_MIN_SEPARATION_M`](crate::avoidance::DEFENDER_MIN_SEPARATION_M) apart, with the plane
+/// at `k_pl = (R̄_sb − plane_edge_margin_m)/R_hs^max`, so that the avoidance can be fitted to the
+/// slots (`AvoidanceParams::fitted_to_slots`; `docs/paper_map.md`, "Geometry rules (issue 9)").
+/// At the default ratio this is `largest_admissible_team` except for 16 sizes in 346..=500 whose
+/// planar slots come closer than 2 m. Builds one formation per size tried. `None` when no size
+/// works.
+pub fn largest_gatherable_team(
+    n_defenders: usize,
+    rho_sn_m: f64,
+    max_edge_m: f64,
+    plane_edge_margin_m: f64,
+) -> Option<usize> {
+    let mut m = largest_admissible_team(n_defenders, rho_sn_m, max_edge_m)?;
+    loop {
+        let spread = formations(m, rho_sn_m, 1.0).ok().and_then(|f| {
+            let k_pl = (max_edge_m - plane_edge_margin_m) / f.hemisphere_max_edge_m();
+            f.with_k_pl(k_pl).ok().map(|f| f.min_slot_separation_m())
+        });
+        if spread.is_some_and(|d| d > crate::avoidance::DEFENDER_MIN_SEPARATION_M) {
+            return Some(m);
+        }
+        m = largest_admissible_team(m.checked_sub(1)?, rho_sn_m, max_edge_m)?;
+    }
+}
+
 /// Condition 1 for a closed net on the sphere of radius `rho_sn_m`: `R_rel ρ_sn < R̄_sb` (strict).
 fn satisfies_condition1(r_rel: f64, rho_sn_m: f64, max_edge_m: f64) -> bool {
     r_rel * rho_sn_m < max_edge_m
@@ -357,6 +384,18 @@ fn first_passing(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Claim: a size whose planar slots come closer than the physical minimum (346 at the
+    /// default ratio, 1.79 m) falls back to the next size that is admissible and spread enough
+    /// (345); sizes below keep their admissible team.
+    #[test]
+    fn largest_gatherable_team_skips_sizes_with_slots_too_close() {
+        let (rho, r_bar, margin) = (73.557, 84.6, 4.0);
+        assert_eq!(largest_gatherable_team(346, rho, r_bar, margin), Some(345));
+        assert_eq!(largest_gatherable_team(17, rho, r_bar, margin), Some(16));
+        assert_eq!(largest_gatherable_team(90, rho, r_bar, margin), Some(90));
+        assert_eq!(largest_gatherable_team(11, rho, r_bar, margin), None);
+    }
 
     /// Claim: 13 and 17 defenders at the default ratio break Condition 1 on their own (the
     /// validator's criterion), and the largest admissible subset is 12 and 16; sizes that pass
