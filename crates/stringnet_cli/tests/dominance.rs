@@ -56,3 +56,29 @@ fn dominance_bad_input_exits_2() {
     assert!(!out_dir.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The default mode is the planner's (centres beyond its keep-out); `--paper` is the paper's
+/// (centres beyond ρ_p). Both name their mode in the JSON and the CSV and keep Theorem 3.
+#[test]
+fn dominance_modes_planner_by_default_and_paper_on_request() {
+    let dir = temp_dir("dominance-modes");
+    let mut boundaries = Vec::new();
+    for (flag, mode) in [(None, "planner"), (Some("--paper"), "paper")] {
+        let out_dir = dir.join(mode);
+        let mut args = vec!["dominance", "--directions", "20", "--out", out_dir.to_str().unwrap()];
+        args.extend(flag);
+        let out = stringnet(&args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(String::from_utf8_lossy(&out.stdout).contains(&format!("dominance regions ({mode}")));
+        let v: Value =
+            serde_json::from_str(&std::fs::read_to_string(out_dir.join("dominance.json")).unwrap()).unwrap();
+        assert_eq!(v["parameters"]["mode"], mode);
+        assert_eq!(v["summary"]["theorem3_violations"], 0);
+        let csv = std::fs::read_to_string(out_dir.join("dominance.csv")).unwrap();
+        assert!(csv.lines().skip(1).all(|l| l.starts_with(&format!("{mode},"))), "{csv}");
+        boundaries.push(v["parameters"]["min_centre_distance_m"].as_f64().unwrap());
+    }
+    // Default scenario: keep-out ρ_p + k_pl ρ_sn + 10 m ≈ 135 m against ρ_p = 40 m.
+    assert!(boundaries[0] > 130.0 && boundaries[1] == 40.0, "{boundaries:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1050,17 +1050,21 @@ mod tests {
         }
 
         /// Theorem 3: Dom_est ⊆ Dom, i.e. r_true ≤ R̲_ac, on random layouts of 5–25 defenders,
-        /// random directions and random plane slots within the plane radius.
+        /// random directions and random plane slots within the plane radius, for the paper's
+        /// range of centres (`R_0 = ρ_p`) and the planner's (`R_0` = its keep-out).
         #[test]
         fn theorem3_estimate_inside_true_region(
             defenders in layout(5..=25), u in unit_vector(), plane in 5.0..80.0f64, seed in 0u64..1000,
-            delta in 2.0..16.0f64, attacker_speed in 1.0..30.0f64,
+            delta in 2.0..16.0f64, attacker_speed in 1.0..30.0f64, planner in any::<bool>(),
         ) {
             // Attackers faster than the defenders too: then the best centre is often inside the
             // range rather than at R = ρ_p, and the search has work to do.
             let mut c = config(plane);
             c.delta = delta;
             c.attacker_max_speed_mps = attacker_speed;
+            if planner {
+                c.min_centre_distance_m = crate::gathering::gathering_keep_out_m(40.0, plane, 10.0);
+            }
             let p = DominanceParams::new(&c).unwrap();
             let slots = disk_slots(defenders.len(), plane, seed);
             let t = true_boundary(u, &defenders, &slots, &p).unwrap();
@@ -1071,6 +1075,7 @@ mod tests {
             // and the reported boundary exceeds it by at most the tolerance.
             prop_assert!(t.lower_bound_m <= e.boundary_m + 1e-9, "true ≥ {} > est {}", t.lower_bound_m, e.boundary_m);
             prop_assert!(t.boundary_m <= e.boundary_m + c.tolerance_m, "true {} > est {}", t.boundary_m, e.boundary_m);
+            prop_assert!(t.centre_m >= c.min_centre_distance_m && e.centre_m >= c.min_centre_distance_m);
         }
     }
 
