@@ -853,7 +853,8 @@ mod tests {
                 !run_gathering_plan(&scenario, p_centre + *u * (e.boundary_m + 1.0)).feasible
             })
             .count();
-        assert!(infeasible >= 10, "only {infeasible} of 40 directions");
+        // All 40 today (the keep-out is 135 m against ρ_p = 40 m).
+        assert!(infeasible >= 30, "only {infeasible} of 40 directions");
     }
 
     proptest! {
