@@ -35,7 +35,7 @@ fn formation_sphere_20_has_hull_counts_and_unit_radius() {
     assert_eq!(pos.len(), 20);
     assert!(pos.iter().all(|&p| (norm(p) - 1.0).abs() < 1e-9));
     assert!((v["energy"].as_f64().unwrap() - 150.881568334).abs() < 1e-6);
-    // SPEC: the longest edge of the 20-point Thomson net is 1.084 ρ_sn.
+    // docs/paper_map.md: the longest edge of the 20-point Thomson net is 1.084 ρ_sn.
     assert!((v["max_edge_m"].as_f64().unwrap() - 1.084).abs() < 1e-3);
     assert!(v["mean_edge_m"].as_f64().unwrap() < v["max_edge_m"].as_f64().unwrap());
 }
@@ -163,7 +163,7 @@ fn missing_required_arguments_exit_2_naming_the_argument() {
 #[test]
 fn min_defenders_default_scenario_numbers() {
     // ρ_ac = 45 m, R̄_sb = 84.6 m, b_d = 10 m: ρ_sn = sqrt(55² + 84.6²/3) = 73.558 m, R̄/ρ = 1.150;
-    // the icosahedron (R_rel = 1.0515) is the first N that passes (SPEC).
+    // the icosahedron (R_rel = 1.0515) is the first N that passes (docs/paper_map.md).
     let args = ["min-defenders", "--rho-ac", "45", "--max-edge", "84.6", "--json"];
     let v = json_of(&args);
     assert_eq!(v["n_defenders"], 12);

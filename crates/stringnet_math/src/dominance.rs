@@ -55,7 +55,7 @@
 //! until the best value found is within `tolerance_m` of the least bound. The reported boundary
 //! is attained (a witness centre exists) and certified: `r_true ≤ boundary_m ≤ r_true + tolerance_m`.
 //!
-//! Errata of eq. 17 (digest §10): 17b lacks a factor 2 (it reads `4C_D²` for `2C_D²`), 17c
+//! Errata of eq. 17 (docs/paper_map.md §2): 17b lacks a factor 2 (it reads `4C_D²` for `2C_D²`), 17c
 //! should have `ϱ̃_δ^{1−δ}` where it writes `ϱ̃_δ^{1/δ−1}`, and 17d lacks a `+` before the `1`.
 //! The corrected derivatives are in [`smooth_max_distance_derivatives`].
 //!
@@ -333,7 +333,7 @@ fn check_defenders(defenders: &[Vec3]) -> Result<(), ParamError> {
 }
 
 /// `(ϱ̃_δ, dϱ̃_δ/dR, d²ϱ̃_δ/dR²)` at centre distance `centre_m` on the ray along `direction`
-/// (eqs. 17c and 17d, corrected per the digest §10), for `defenders` relative to `P`.
+/// (eqs. 17c and 17d, corrected as in docs/paper_map.md §2), for `defenders` relative to `P`.
 ///
 /// `dϱ̃/dR = ϱ̃^{1−δ} Σ_j ϱ_j^{δ−2}(R − R_Λj)`,
 /// `d²ϱ̃/dR² = ϱ̃^{1−δ} Σ_j ϱ_j^{δ−2}[(1 − δ)(R − R_Λj) ϱ̃⁻¹ dϱ̃/dR + 1 + (δ − 2)ϱ_j⁻²(R − R_Λj)²]`.

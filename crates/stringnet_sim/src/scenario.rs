@@ -1,7 +1,7 @@
 //! Scenarios: a TOML file (`scenarios/*.toml`) parsed into [`ScenarioConfig`] with unknown fields
 //! denied, then validated once into a [`Scenario`]; only validated scenarios enter the simulation.
 //!
-//! Every field documents its unit and its default. The default scenario (SPEC "Default scenario")
+//! Every field documents its unit and its default. The default scenario (`scenarios/default.toml`)
 //! is embedded in the binary; bundled scenarios are selected by name.
 
 use crate::attackers::{AttackerModel, CheckedAttackerModel};
@@ -88,7 +88,8 @@ pub struct StringNetConfig {
     pub swarm_radius_m: f64,
     /// b_d [m]: the defenders' tracking-error bound. Default 10.
     pub tracking_error_m: f64,
-    /// The radius rule: `conservative` (default, SPEC) or `paper`.
+    /// The radius rule: `conservative` (default; docs/paper_map.md, "Mesh, formations, minimum
+    /// defenders") or `paper`.
     pub radius_rule: RadiusRule,
     /// Margin [m] taken off R̄_sb for the plane's scale in simulation, `k_pl = (R̄_sb − margin)/R_hs^max`
     /// (room for the arrival tolerance at both ends of an edge). Default 4.
@@ -111,7 +112,7 @@ pub struct GatheringConfig {
     pub keep_out_extra_m: f64,
 }
 
-/// The finite-time tracking controller of the defenders (digest §3.1).
+/// The finite-time tracking controller of the defenders ([TRO] eqs. 17–18; docs/paper_map.md §IV).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrackerConfig {
