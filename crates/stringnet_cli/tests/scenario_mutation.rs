@@ -281,7 +281,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 150, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
 
     /// Through the built binary (`dominance`, which reads and validates the scenario and then
     /// computes from it): exit 0, or exit 2 with one stderr line naming the file; never a panic.
@@ -301,6 +301,7 @@ proptest! {
             Some(0) => {}
             Some(2) => {
                 prop_assert_eq!(err.trim_end().lines().count(), 1, "not one line: {}", err);
+                prop_assert!(err.contains("mutated.toml: "), "does not name the file: {}", err);
             }
             code => prop_assert!(false, "exit {:?}: {}\n{}", code, err, text),
         }
