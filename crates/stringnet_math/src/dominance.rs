@@ -55,7 +55,7 @@
 //! until the best value found is within `tolerance_m` of the least bound. The reported boundary
 //! is attained (a witness centre exists) and certified: `r_true ≤ boundary_m ≤ r_true + tolerance_m`.
 //!
-//! Errata of eq. 17 (digest §10): 17b lacks a factor 2 (it reads `4C_D²` for `2C_D²`), 17c
+//! Errata of eq. 17 (docs/paper_map.md §2): 17b lacks a factor 2 (it reads `4C_D²` for `2C_D²`), 17c
 //! should have `ϱ̃_δ^{1−δ}` where it writes `ϱ̃_δ^{1/δ−1}`, and 17d lacks a `+` before the `1`.
 //! The corrected derivatives are in [`smooth_max_distance_derivatives`].
 //!
@@ -333,7 +333,7 @@ fn check_defenders(defenders: &[Vec3]) -> Result<(), ParamError> {
 }
 
 /// `(ϱ̃_δ, dϱ̃_δ/dR, d²ϱ̃_δ/dR²)` at centre distance `centre_m` on the ray along `direction`
-/// (eqs. 17c and 17d, corrected per the digest §10), for `defenders` relative to `P`.
+/// (eqs. 17c and 17d, corrected as in docs/paper_map.md §2), for `defenders` relative to `P`.
 ///
 /// `dϱ̃/dR = ϱ̃^{1−δ} Σ_j ϱ_j^{δ−2}(R − R_Λj)`,
 /// `d²ϱ̃/dR² = ϱ̃^{1−δ} Σ_j ϱ_j^{δ−2}[(1 − δ)(R − R_Λj) ϱ̃⁻¹ dϱ̃/dR + 1 + (δ − 2)ϱ_j⁻²(R − R_Λj)²]`.
@@ -1050,17 +1050,21 @@ mod tests {
         }
 
         /// Theorem 3: Dom_est ⊆ Dom, i.e. r_true ≤ R̲_ac, on random layouts of 5–25 defenders,
-        /// random directions and random plane slots within the plane radius.
+        /// random directions and random plane slots within the plane radius, for the paper's
+        /// range of centres (`R_0 = ρ_p`) and the planner's (`R_0` = its keep-out).
         #[test]
         fn theorem3_estimate_inside_true_region(
             defenders in layout(5..=25), u in unit_vector(), plane in 5.0..80.0f64, seed in 0u64..1000,
-            delta in 2.0..16.0f64, attacker_speed in 1.0..30.0f64,
+            delta in 2.0..16.0f64, attacker_speed in 1.0..30.0f64, planner in any::<bool>(),
         ) {
             // Attackers faster than the defenders too: then the best centre is often inside the
             // range rather than at R = ρ_p, and the search has work to do.
             let mut c = config(plane);
             c.delta = delta;
             c.attacker_max_speed_mps = attacker_speed;
+            if planner {
+                c.min_centre_distance_m = crate::gathering::gathering_keep_out_m(40.0, plane, 10.0);
+            }
             let p = DominanceParams::new(&c).unwrap();
             let slots = disk_slots(defenders.len(), plane, seed);
             let t = true_boundary(u, &defenders, &slots, &p).unwrap();
@@ -1071,6 +1075,7 @@ mod tests {
             // and the reported boundary exceeds it by at most the tolerance.
             prop_assert!(t.lower_bound_m <= e.boundary_m + 1e-9, "true ≥ {} > est {}", t.lower_bound_m, e.boundary_m);
             prop_assert!(t.boundary_m <= e.boundary_m + c.tolerance_m, "true {} > est {}", t.boundary_m, e.boundary_m);
+            prop_assert!(t.centre_m >= c.min_centre_distance_m && e.centre_m >= c.min_centre_distance_m);
         }
     }
 
