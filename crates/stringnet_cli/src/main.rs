@@ -7,6 +7,7 @@ mod commands;
 mod figures;
 mod input_error;
 mod output;
+mod replay;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -35,6 +36,8 @@ enum Command {
     Figures(commands::figures::Args),
     /// Dominance regions: where the defenders are guaranteed to gather in time (paper §V).
     Dominance(commands::dominance::Args),
+    /// Rebuild a run folder's self-contained 3D replay page (replay.html).
+    Replay(commands::replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Command::Table(a) => commands::table::run(a),
         Command::Figures(a) => commands::figures::run(a),
         Command::Dominance(a) => commands::dominance::run(a),
+        Command::Replay(a) => commands::replay::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -69,6 +69,7 @@ pub fn run(args: &Args) -> Result<()> {
     staged.write("events.json", files.events_json.as_bytes())?;
     let png = staged.path("snapshots.png");
     snapshots.render(&mission, &png).context("drawing snapshots.png")?;
+    crate::replay::write_beside(&staged.path("replay.html"))?;
     let dir = staged.commit()?;
 
     let w = &mission.world;

@@ -1,0 +1,29 @@
+//! `replay.html`: one self-contained page that replays a run in 3D from its folder's files
+//! (`summary.json`, `trajectory.csv`, `net.json`, `events.json`). The page embeds the vendored
+//! three.js bundle and the run's data, loads nothing, and opens from `file://` offline
+//! (`docs/paper_map.md`, "Replay, figures, progress").
+//!
+//! - [`run_files`] reads and checks the run's files into the page's data;
+//! - [`json_field`] names the file and dotted field of a malformed value;
+//! - [`page`] assembles the HTML with the data embedded safely.
+
+pub mod json_field;
+pub mod page;
+pub mod run_files;
+
+use anyhow::Result;
+use std::path::Path;
+
+/// The replay page of the run folder `dir`.
+pub fn build_page(dir: &Path) -> Result<String> {
+    page::render_page(&run_files::read_run(dir)?)
+}
+
+/// Writes `page_path` from the run files beside it (how `stringnet run` adds its page to the
+/// staged folder). The files are this program's own, so any failure is internal (exit status 1).
+pub fn write_beside(page_path: &Path) -> Result<()> {
+    let dir = page_path.parent().unwrap_or(Path::new("."));
+    let page = build_page(dir).map_err(|e| anyhow::anyhow!("building replay.html: {e:#}"))?;
+    std::fs::write(page_path, page)
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", page_path.display()))
+}

@@ -1,0 +1,116 @@
+//! Assembles the self-contained `replay.html`: the page's HTML, CSS and script and the vendored
+//! three.js bundle are embedded at build time, and the run's data is embedded as JSON that cannot
+//! end its `<script>` element (every `<`, `>`, `&`, U+2028 and U+2029 is written as a `\uXXXX`
+//! escape, which JSON reads back as the same character).
+
+use super::run_files::ReplayData;
+use anyhow::{Context, Result};
+
+/// The vendored three.js bundle (defines the global `THREE`, with `THREE.OrbitControls`); see
+/// `scripts/vendor_three.sh`.
+const THREE_JS: &str = include_str!("../../assets/three/three.min.js");
+/// The vendored bundle's version line.
+const THREE_VERSION: &str = include_str!("../../assets/three/VERSION");
+/// The page skeleton; `{{TITLE}}`, `{{CSS}}`, `{{DATA}}`, `{{THREE}}`, `{{SCRIPT}}` and
+/// `{{THREE_VERSION}}` are filled in.
+const TEMPLATE: &str = include_str!("page.html");
+/// The page's style sheet.
+const CSS: &str = include_str!("page.css");
+/// The page's script (reads the data, draws with three.js).
+const SCRIPT: &str = include_str!("page.js");
+
+/// JSON text safe inside an HTML `<script>` element: `<`, `>`, `&`, U+2028 and U+2029 escaped.
+pub fn json_for_script(json: &str) -> String {
+    let mut out = String::with_capacity(json.len());
+    for c in json.chars() {
+        match c {
+            '<' => out.push_str("\\u003c"),
+            '>' => out.push_str("\\u003e"),
+            '&' => out.push_str("\\u0026"),
+            '\u{2028}' => out.push_str("\\u2028"),
+            '\u{2029}' => out.push_str("\\u2029"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Text safe inside HTML element content or a quoted attribute.
+pub fn html_text(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '&' => out.push_str("&amp;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// The page for `data`.
+pub fn render_page(data: &ReplayData) -> Result<String> {
+    let json = serde_json::to_string(data).context("serialising the replay data")?;
+    let title = html_text(&format!("{}: {} (stringnet replay)", data.name, data.outcome));
+    // Placeholders are located in the template itself, never in inserted text, so a scenario
+    // named `{{CSS}}` stays a name.
+    let mut parts = Vec::new();
+    for (key, value) in [
+        ("{{TITLE}}", title),
+        ("{{THREE_VERSION}}", html_text(THREE_VERSION.trim())),
+        ("{{CSS}}", CSS.to_owned()),
+        ("{{THREE}}", THREE_JS.to_owned()),
+        ("{{SCRIPT}}", SCRIPT.to_owned()),
+        ("{{DATA}}", json_for_script(&json)),
+    ] {
+        let at = TEMPLATE.find(key).with_context(|| format!("page template lacks {key}"))?;
+        parts.push((at, key.len(), value));
+    }
+    parts.sort_by_key(|p| p.0);
+    let mut page = String::with_capacity(TEMPLATE.len() + parts.iter().map(|p| p.2.len()).sum::<usize>());
+    let mut from = 0;
+    for (at, len, value) in parts {
+        page.push_str(&TEMPLATE[from..at]);
+        page.push_str(&value);
+        from = at + len;
+    }
+    page.push_str(&TEMPLATE[from..]);
+    Ok(page)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_json_cannot_close_the_script_and_reads_back_unchanged() {
+        let name = "</script><script>alert(1)</script> & \u{2028}\u{2029}";
+        let json = serde_json::to_string(&serde_json::json!({ "name": name })).unwrap();
+        let safe = json_for_script(&json);
+        for bad in ["<", ">", "&", "\u{2028}", "\u{2029}"] {
+            assert!(!safe.contains(bad), "{safe} contains {bad:?}");
+        }
+        let back: serde_json::Value = serde_json::from_str(&safe).unwrap();
+        assert_eq!(back["name"], name);
+    }
+
+    #[test]
+    fn vendored_parts_cannot_end_their_script_element() {
+        for (what, text) in [("three.min.js", THREE_JS), ("page.js", SCRIPT)] {
+            let lower = text.to_ascii_lowercase();
+            assert!(!lower.contains("</script") && !lower.contains("<!--"), "{what}");
+        }
+        assert!(THREE_JS.contains("OrbitControls"), "the bundle lacks OrbitControls");
+    }
+
+    #[test]
+    fn template_has_each_placeholder_once_and_no_external_script() {
+        for key in ["{{TITLE}}", "{{THREE_VERSION}}", "{{CSS}}", "{{THREE}}", "{{SCRIPT}}", "{{DATA}}"] {
+            assert_eq!(TEMPLATE.matches(key).count(), 1, "{key}");
+        }
+        assert!(!TEMPLATE.contains("src="), "the page must not load anything");
+    }
+}

@@ -1,0 +1,407 @@
+//! Reads a run folder (`summary.json`, `trajectory.csv`, `net.json`, `events.json`, as described in
+//! `docs/paper_map.md` "What a run writes") into the [`ReplayData`] the page draws. Every value
+//! on the page comes from these files; a missing or malformed one is an [`InputError`] naming the
+//! file and the field.
+
+use super::json_field::{Field, each, indices, optional, point, required};
+use crate::InputError;
+use anyhow::Result;
+use serde::Serialize;
+use serde_json::Value;
+use std::path::Path;
+
+/// Display positions are rounded to this resolution [m] (the data files keep full precision).
+pub const DISPLAY_RESOLUTION_M: f64 = 0.1;
+
+/// The page keeps at most this many position numbers (frames × agents × 3), which holds the
+/// default run's page under 5 MB; longer or larger runs show every k-th sample
+/// (`docs/paper_map.md`, "Replay, figures, progress").
+pub const MAX_DISPLAY_NUMBERS: usize = 450_000;
+
+/// A sphere (`P` or `S`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Sphere {
+    /// Centre [m; world].
+    pub centre_m: [f64; 3],
+    /// Radius [m].
+    pub radius_m: f64,
+}
+
+/// One attached-net interval of `net.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct NetSpan {
+    /// Start [s].
+    pub t_from: f64,
+    /// End [s].
+    pub t_to: f64,
+    /// The team's id (0 when the file has none).
+    pub team: usize,
+    /// `none`, `open` or `closed`.
+    pub state: String,
+    /// Edges by defender id.
+    pub edges: Vec<[usize; 2]>,
+    /// Faces by defender id.
+    pub faces: Vec<[usize; 3]>,
+    /// Attackers this closed net holds (empty when the file has none).
+    pub attackers: Vec<usize>,
+}
+
+/// A timeline mark from `events.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Mark {
+    /// Time [s].
+    pub t_s: f64,
+    /// The event's kind (`phase_changed`, `contact`, `warning`, …), with `net_attached` split
+    /// into `net_open` and `net_closed`.
+    pub kind: String,
+    /// A one-line description.
+    pub label: String,
+}
+
+/// What happened to one attacker.
+#[derive(Debug, Clone, Serialize)]
+pub struct Fate {
+    /// Attacker id.
+    pub id: usize,
+    /// `herded`, `breached`, `free` (from `summary.json`), or where it ended when the summary
+    /// has no fates (`in S`, `in P`, `outside P and S`).
+    pub fate: String,
+    /// When the fate was decided [s], if recorded.
+    pub t_s: Option<f64>,
+}
+
+/// Everything the page shows, serialised into it as JSON.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReplayData {
+    /// The scenario's name.
+    pub name: String,
+    /// The run's outcome.
+    pub outcome: String,
+    /// The scenario's seed.
+    pub seed: u64,
+    /// The protected area `P`.
+    pub protected: Sphere,
+    /// The safe area `S`.
+    pub safe: Sphere,
+    /// Number of attackers.
+    pub n_attackers: usize,
+    /// Number of defenders.
+    pub n_defenders: usize,
+    /// Each defender's team id.
+    pub defender_team: Vec<usize>,
+    /// Phase names indexed by `team_phase`.
+    pub phase_names: Vec<String>,
+    /// Display frame times [s].
+    pub times_s: Vec<f64>,
+    /// Every k-th trajectory sample is a display frame.
+    pub frame_stride: usize,
+    /// Attacker positions, frame-major (`[frame][attacker][xyz]` flattened), in units of
+    /// [`DISPLAY_RESOLUTION_M`].
+    pub attackers_dm: Vec<i32>,
+    /// Defender positions, laid out like `attackers_dm`.
+    pub defenders_dm: Vec<i32>,
+    /// Per display frame, per team: the index into `phase_names` of the team's phase.
+    pub team_phase: Vec<Vec<usize>>,
+    /// The nets over time.
+    pub nets: Vec<NetSpan>,
+    /// Timeline marks.
+    pub marks: Vec<Mark>,
+    /// Each attacker's fate at the end.
+    pub fates: Vec<Fate>,
+}
+
+/// Reads and parses a JSON file of the run folder.
+fn read_json(dir: &Path, name: &str) -> Result<Value> {
+    let path = dir.join(name);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| InputError(format!("{}: cannot read: {e}", path.display())))?;
+    Ok(serde_json::from_str(&text).map_err(|e| InputError(format!("{}: not JSON: {e}", path.display())))?)
+}
+
+/// Reads the run folder `dir` into the page's data.
+pub fn read_run(dir: &Path) -> Result<ReplayData> {
+    let summary = read_json(dir, "summary.json")?;
+    let net = read_json(dir, "net.json")?;
+    let events = read_json(dir, "events.json")?;
+    let csv_path = dir.join("trajectory.csv");
+    let csv = std::fs::read_to_string(&csv_path)
+        .map_err(|e| InputError(format!("{}: cannot read: {e}", csv_path.display())))?;
+
+    let s = Field::root("summary.json", &summary);
+    let name = required(&s, "scenario_name", |f| f.str().map(str::to_owned))?;
+    let outcome = required(&s, "outcome", |f| f.str().map(str::to_owned))?;
+    let seed = required(&s, "seed", |f| f.usize())? as u64;
+    let n_attackers = required(&s, "n_attackers", Field::usize)?;
+    let n_defenders = required(&s, "n_defenders", Field::usize)?;
+    let sphere = |f: &Field<'_>| {
+        Ok(Sphere { centre_m: required(f, "centre_m", point)?, radius_m: required(f, "radius_m", Field::f64)? })
+    };
+    let (protected, safe) = required(&s, "scenario", |sc| {
+        Ok((required(sc, "protected_area", sphere)?, required(sc, "safe_area", sphere)?))
+    })?;
+
+    let nets = each(&Field::root("net.json", &net), net_span)?;
+    let defender_team = defender_teams(&s, &nets, n_defenders)?;
+    let trajectory = parse_trajectory(&csv, n_attackers, n_defenders, &defender_team)?;
+    let marks = each(&Field::root("events.json", &events), mark)?;
+    let fates = match optional(&s, "attackers", |f| each(f, fate))? {
+        Some(fates) => fates,
+        None => fates_from_final_positions(&trajectory, &protected, &safe, n_attackers),
+    };
+    Ok(ReplayData {
+        name,
+        outcome,
+        seed,
+        protected,
+        safe,
+        n_attackers,
+        n_defenders,
+        defender_team,
+        phase_names: trajectory.phase_names,
+        times_s: trajectory.times_s,
+        frame_stride: trajectory.frame_stride,
+        attackers_dm: trajectory.attackers_dm,
+        defenders_dm: trajectory.defenders_dm,
+        team_phase: trajectory.team_phase,
+        nets,
+        marks,
+        fates,
+    })
+}
+
+fn net_span(f: &Field<'_>) -> Result<NetSpan, InputError> {
+    Ok(NetSpan {
+        t_from: required(f, "t_from", Field::f64)?,
+        t_to: required(f, "t_to", Field::f64)?,
+        team: optional(f, "team", Field::usize)?.unwrap_or(0),
+        state: required(f, "state", |v| v.str().map(str::to_owned))?,
+        edges: required(f, "edges", |v| each(v, indices::<2>))?,
+        faces: required(f, "faces", |v| each(v, indices::<3>))?,
+        attackers: optional(f, "attackers", |v| each(v, Field::usize))?.unwrap_or_default(),
+    })
+}
+
+fn fate(f: &Field<'_>) -> Result<Fate, InputError> {
+    Ok(Fate {
+        id: required(f, "id", Field::usize)?,
+        fate: required(f, "fate", |v| v.str().map(str::to_owned))?,
+        t_s: optional(f, "t_s", Field::f64)?,
+    })
+}
+
+fn mark(f: &Field<'_>) -> Result<Mark, InputError> {
+    let kind = required(f, "kind", |v| v.str().map(str::to_owned))?;
+    let t_s = required(f, "t_s", Field::f64)?;
+    let text = |key: &str| optional(f, key, |v| Ok(v.value.to_string().trim_matches('"').to_owned()));
+    let team = text("team")?.map(|t| format!("team {t}: ")).unwrap_or_default();
+    let detail = match kind.as_str() {
+        "phase_changed" => format!("{} → {}", text("from")?.unwrap_or_default(), text("to")?.unwrap_or_default()),
+        "net_attached" => format!("{} net attached", text("state")?.unwrap_or_default()),
+        "contact" => format!(
+            "attacker {} touches face {}",
+            text("attacker")?.unwrap_or_default(),
+            text("face")?.unwrap_or_default()
+        ),
+        "edge_violation" => format!(
+            "Condition 1: edge {} is {} m",
+            text("edge")?.unwrap_or_default(),
+            text("length_m")?.unwrap_or_default()
+        ),
+        "warning" => text("message")?.unwrap_or_default(),
+        "finished" => format!("finished: {}", text("outcome")?.unwrap_or_default()),
+        other => other.replace('_', " "),
+    };
+    let kind = match kind.as_str() {
+        "net_attached" => format!("net_{}", text("state")?.unwrap_or_default()),
+        _ => kind,
+    };
+    Ok(Mark { t_s, label: format!("t = {t_s:.1} s  {team}{detail}"), kind })
+}
+
+/// Each defender's team: `summary.json`'s `teams[k].defenders` when present, else the team of
+/// the nets whose edges use the defender, else 0.
+fn defender_teams(s: &Field<'_>, nets: &[NetSpan], n_defenders: usize) -> Result<Vec<usize>, InputError> {
+    let mut team = vec![0; n_defenders];
+    let from_summary = optional(s, "teams", |teams| {
+        each(teams, |t| {
+            Ok((
+                optional(t, "id", Field::usize)?,
+                optional(t, "defenders", |d| each(d, Field::usize))?.unwrap_or_default(),
+            ))
+        })
+    })?;
+    let assignments: Vec<(usize, Vec<usize>)> = match from_summary {
+        Some(teams) if teams.iter().any(|(_, d)| !d.is_empty()) => {
+            teams.into_iter().enumerate().map(|(k, (id, d))| (id.unwrap_or(k), d)).collect()
+        }
+        _ => nets.iter().map(|n| (n.team, n.edges.iter().flatten().copied().collect())).collect(),
+    };
+    for (k, defenders) in assignments {
+        for j in defenders {
+            let slot = team.get_mut(j).ok_or_else(|| {
+                InputError(format!("summary.json/net.json: defender id {j} but the run has {n_defenders}"))
+            })?;
+            *slot = k;
+        }
+    }
+    Ok(team)
+}
+
+/// The display frames of `trajectory.csv`.
+#[derive(Debug, Default)]
+struct Trajectory {
+    phase_names: Vec<String>,
+    times_s: Vec<f64>,
+    frame_stride: usize,
+    attackers_dm: Vec<i32>,
+    defenders_dm: Vec<i32>,
+    team_phase: Vec<Vec<usize>>,
+}
+
+/// Parses `trajectory.csv` (`t,phase,role,id,x,y,z,…`, one row per agent per sample) into
+/// display frames, keeping every k-th sample (and the last) so that the positions stay within
+/// [`MAX_DISPLAY_NUMBERS`].
+fn parse_trajectory(
+    csv: &str,
+    n_attackers: usize,
+    n_defenders: usize,
+    defender_team: &[usize],
+) -> Result<Trajectory, InputError> {
+    let bad = |line: usize, what: &str| InputError(format!("trajectory.csv: line {line}: {what}"));
+    let mut lines = csv.lines().enumerate();
+    match lines.next() {
+        Some((_, header)) if header.starts_with("t,phase,role,id,x,y,z") => {}
+        _ => return Err(bad(1, "expected the header t,phase,role,id,x,y,z,…")),
+    }
+    let n_teams = defender_team.iter().max().map_or(1, |m| m + 1);
+    let mut tr = Trajectory::default();
+    let mut frame_t = String::new();
+    let mut att = vec![0i32; 3 * n_attackers];
+    let mut def = vec![0i32; 3 * n_defenders];
+    let mut phases = vec![0usize; n_teams];
+    let mut frames: Vec<(f64, Vec<i32>, Vec<i32>, Vec<usize>)> = Vec::new();
+    for (i, line) in lines {
+        let n = i + 1;
+        let cols: Vec<&str> = line.split(',').collect();
+        let [t, phase, role, id, x, y, z, ..] = cols[..] else {
+            return Err(bad(n, "expected at least 7 columns"));
+        };
+        if t != frame_t {
+            if !frame_t.is_empty() {
+                let t_s = frame_t.parse().map_err(|_| bad(n - 1, "t: expected a number"))?;
+                frames.push((t_s, att.clone(), def.clone(), phases.clone()));
+            }
+            frame_t = t.to_owned();
+        }
+        let id: usize = id.parse().map_err(|_| bad(n, "id: expected a non-negative integer"))?;
+        let mut xyz = [0i32; 3];
+        for (out, (name, text)) in xyz.iter_mut().zip([("x", x), ("y", y), ("z", z)]) {
+            let v: f64 = text.parse().map_err(|_| bad(n, &format!("{name}: expected a number")))?;
+            if !v.is_finite() || v.abs() > 1e8 {
+                return Err(bad(n, &format!("{name}: {v} is not a finite position")));
+            }
+            *out = (v / DISPLAY_RESOLUTION_M).round() as i32;
+        }
+        let (buf, count) = match role {
+            "attacker" => (&mut att, n_attackers),
+            "defender" => (&mut def, n_defenders),
+            _ => continue,
+        };
+        if id >= count {
+            return Err(bad(n, &format!("id: {role} {id} but summary.json has {count}")));
+        }
+        buf[3 * id..3 * id + 3].copy_from_slice(&xyz);
+        if role == "defender" {
+            let k = defender_team[id];
+            phases[k] = match tr.phase_names.iter().position(|p| p == phase) {
+                Some(p) => p,
+                None => {
+                    tr.phase_names.push(phase.to_owned());
+                    tr.phase_names.len() - 1
+                }
+            };
+        }
+    }
+    if !frame_t.is_empty() {
+        let t_s = frame_t.parse().map_err(|_| bad(csv.lines().count(), "t: expected a number"))?;
+        frames.push((t_s, att, def, phases));
+    }
+    if frames.is_empty() {
+        return Err(bad(2, "no samples"));
+    }
+    let per_frame = 3 * (n_attackers + n_defenders);
+    tr.frame_stride = (frames.len() * per_frame).div_ceil(MAX_DISPLAY_NUMBERS).max(1);
+    let last = frames.len() - 1;
+    for (i, (t_s, a, d, p)) in frames.into_iter().enumerate() {
+        if i % tr.frame_stride == 0 || i == last {
+            tr.times_s.push(t_s);
+            tr.attackers_dm.extend(a);
+            tr.defenders_dm.extend(d);
+            tr.team_phase.push(p);
+        }
+    }
+    Ok(tr)
+}
+
+/// Fates when `summary.json` has none: where each attacker is at the last sample.
+fn fates_from_final_positions(tr: &Trajectory, p: &Sphere, s: &Sphere, n_attackers: usize) -> Vec<Fate> {
+    let last = tr.attackers_dm.len().saturating_sub(3 * n_attackers);
+    let inside = |a: &[i32], sphere: &Sphere| {
+        let d2: f64 = (0..3).map(|k| (f64::from(a[k]) * DISPLAY_RESOLUTION_M - sphere.centre_m[k]).powi(2)).sum();
+        d2.sqrt() <= sphere.radius_m
+    };
+    (0..n_attackers)
+        .map(|id| {
+            let a = &tr.attackers_dm[last + 3 * id..last + 3 * id + 3];
+            let fate = if inside(a, p) {
+                "in P"
+            } else if inside(a, s) {
+                "in S"
+            } else {
+                "outside P and S"
+            };
+            Fate { id, fate: fate.to_owned(), t_s: None }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CSV: &str = "t,phase,role,id,x,y,z,vx,vy,vz,ux,uy,uz,qw,qx,qy,qz\n\
+        0,gathering,attacker,0,1,2,3,0,0,0,0,0,0,,,,\n\
+        0,gathering,defender,0,4,5,6,0,0,0,0,0,0,,,,\n\
+        0,gathering,centre,0,4,5,6,0,0,0,0,0,0,1,0,0,0\n\
+        0.1,seeking,attacker,0,1.25,2,3,0,0,0,0,0,0,,,,\n\
+        0.1,seeking,defender,0,4,5,6.04,0,0,0,0,0,0,,,,\n";
+
+    #[test]
+    fn trajectory_frames_group_rows_by_time_and_round_to_decimetres() {
+        let tr = parse_trajectory(CSV, 1, 1, &[0]).unwrap();
+        assert_eq!(tr.times_s, vec![0.0, 0.1]);
+        assert_eq!(tr.attackers_dm, vec![10, 20, 30, 13, 20, 30]);
+        assert_eq!(tr.defenders_dm, vec![40, 50, 60, 40, 50, 60]);
+        assert_eq!(tr.phase_names, vec!["gathering", "seeking"]);
+        assert_eq!(tr.team_phase, vec![vec![0], vec![1]]);
+        assert_eq!(tr.frame_stride, 1);
+    }
+
+    #[test]
+    fn trajectory_errors_name_the_line_and_column() {
+        let e = parse_trajectory(&CSV.replace("1.25", "fast"), 1, 1, &[0]).unwrap_err();
+        assert_eq!(e.0, "trajectory.csv: line 5: x: expected a number");
+        let e = parse_trajectory(CSV, 1, 0, &[]).unwrap_err();
+        assert!(e.0.contains("line 3: id: defender 0"), "{}", e.0);
+    }
+
+    #[test]
+    fn net_json_accepts_a_missing_team_and_attackers() {
+        let v = serde_json::json!([{"t_from": 0, "t_to": 1, "state": "open", "edges": [[0, 1]], "faces": []}]);
+        let nets = each(&Field::root("net.json", &v), net_span).unwrap();
+        assert_eq!((nets[0].team, nets[0].attackers.len()), (0, 0));
+        let v = serde_json::json!([{"t_from": 0, "t_to": 1, "state": "open", "edges": [[0]], "faces": []}]);
+        let e = each(&Field::root("net.json", &v), net_span).unwrap_err();
+        assert_eq!(e.0, "net.json: [0].edges[0]: expected 2 indices");
+    }
+}
