@@ -7,6 +7,7 @@ mod commands;
 mod figures;
 mod input_error;
 mod output;
+mod progress;
 mod replay;
 
 use clap::{Parser, Subcommand};
@@ -18,6 +19,9 @@ pub use input_error::InputError;
 #[derive(Debug, Parser)]
 #[command(name = "stringnet", version, about)]
 struct Cli {
+    /// Print nothing but errors (no progress, no result lines).
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -45,6 +49,7 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return input_error::report_clap(&e),
     };
+    progress::set_quiet(cli.quiet);
     let result = match &cli.command {
         Command::Run(a) => commands::run::run(a),
         Command::Formation(a) => commands::formation::run(a),

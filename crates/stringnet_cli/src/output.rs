@@ -71,10 +71,13 @@ impl Drop for Staged {
     }
 }
 
-/// Writes `text` and a newline to stdout; a closed pipe (`stringnet … | head`) is not an error
-/// and never a panic (unlike `println!`).
+/// Writes `text` and a newline to stdout (nothing under `--quiet`); a closed pipe
+/// (`stringnet … | head`) is not an error and never a panic (unlike `println!`).
 pub fn print_stdout(text: &str) -> Result<()> {
     use std::io::Write as _;
+    if crate::progress::is_quiet() {
+        return Ok(());
+    }
     let mut out = std::io::stdout().lock();
     match writeln!(out, "{text}").and_then(|()| out.flush()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e).context("writing to stdout"),

@@ -1,7 +1,8 @@
-//! `stringnet figures --out DIR`: the paper's formation figures as PNG, each with its data as CSV
-//! beside it (paper §III-A, Figs. 3–4, and §III-B's "Spherical, hemispherical, and planar
-//! formation" figure, which is the paper's Fig. 2 but Fig. 5 in the issue's numbering and is drawn
-//! here as `fig5_formations`).
+//! `stringnet figures [--all] --out DIR`: the paper's formation figures as PNG, each with its data
+//! as CSV beside it; `--all` adds Fig. 6 (dominance regions) and Fig. 7 (the four phases of the
+//! default run) and an `index.html` showing every figure (paper §III-A, Figs. 3–4, and §III-B's
+//! "Spherical, hemispherical, and planar formation" figure, which is the paper's Fig. 2 but Fig. 5
+//! in the issue's numbering and is drawn here as `fig5_formations`).
 //!
 //! - `fig3_edge_lengths`: `R_max/ρ_sn` and `R_av/ρ_sn` of the closed net against N, with the
 //!   mean-edge fit `f_N(N)` (paper eq. 4), from the stored table `R_rel(N)`, N = 4..=500.
@@ -13,10 +14,14 @@
 //!   default scenario's `ρ_sn` (ρ_ac = 45 m, b_d = 10 m, R̄_sb = 84.6 m) and the Lemma 1 scale
 //!   `k_pl = R̄_sb/R_hs^max`, in the body frame (+z_body points at the attackers).
 
+use crate::figures::fig6_dominance::fig6;
+use crate::figures::fig7_phases::fig7;
+use crate::figures::index_page::{IndexEntry, index_html};
 use crate::figures::line_chart::{LineChart, Marker, Series, draw_line_chart};
 use crate::figures::net3d::{Camera, FaceStyle, Framing, Scene3d, draw_scene};
 use crate::figures::{FONT, draw_error, render_png};
 use crate::output::{Staged, print_stdout};
+use crate::progress::Progress;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -35,6 +40,10 @@ pub struct Args {
     /// names are replaced).
     #[arg(long, default_value = "figures")]
     pub out: PathBuf,
+    /// Every figure the project makes: also Fig. 6 (dominance regions of the default scenario)
+    /// and Fig. 7 (the four phases of the default run), with an `index.html` showing them all.
+    #[arg(long)]
+    pub all: bool,
 }
 
 /// Fig. 5's default-scenario swarm radius ρ_ac [m].
@@ -313,28 +322,60 @@ fn fig5_csv(panels: &[NetPanel]) -> String {
     s
 }
 
-/// Runs `stringnet figures`: stages all six files, then moves them into `--out` together.
+/// Runs `stringnet figures`: stages every file, then moves them into `--out` together.
 pub fn run(args: &Args) -> Result<()> {
     let table = stored_r_rel_table();
     if table.is_empty() {
         return Err(anyhow!("the stored R_rel table is empty or malformed"));
     }
     let mut staged = Staged::new(&args.out)?;
+    let progress = Progress::bar(if args.all { 5 } else { 3 }, "figures");
+    let mut index = Vec::new();
+    let mut figure =
+        |staged: &mut Staged, name: &str, caption: &str, draw: &dyn Fn(&Path) -> Result<String>| {
+            progress.set_message(caption);
+            let csv = draw(&staged.path(&format!("{name}.png")))?;
+            staged.write(&format!("{name}.csv"), csv.as_bytes())?;
+            index.push(IndexEntry {
+                png: format!("{name}.png"),
+                csv: format!("{name}.csv"),
+                caption: caption.to_owned(),
+            });
+            progress.inc(1);
+            Ok::<(), anyhow::Error>(())
+        };
 
-    let fig3 = fig3_data(table)?;
-    draw_fig3(&staged.path("fig3_edge_lengths.png"), &fig3)?;
-    staged.write("fig3_edge_lengths.csv", fig3_csv(&fig3).as_bytes())?;
-
-    let fig4 = fig4_data(table, &fig4_ratios())?;
-    draw_fig4(&staged.path("fig4_formations_evaluated.png"), &fig4)?;
-    staged.write("fig4_formations_evaluated.csv", fig4_csv(&fig4).as_bytes())?;
-
-    let (panels, half_extent_m) = fig5_data()?;
-    draw_fig5(&staged.path("fig5_formations.png"), &panels, half_extent_m)?;
-    staged.write("fig5_formations.csv", fig5_csv(&panels).as_bytes())?;
+    let fig3_caption = "Fig. 3: relative edge lengths of the spherical formation against N";
+    figure(&mut staged, "fig3_edge_lengths", fig3_caption, &|png| {
+        let rows = fig3_data(table)?;
+        draw_fig3(png, &rows)?;
+        Ok(fig3_csv(&rows))
+    })?;
+    let fig4_caption = "Fig. 4: formations evaluated by Algorithm 1 from the two starts";
+    figure(&mut staged, "fig4_formations_evaluated", fig4_caption, &|png| {
+        let rows = fig4_data(table, &fig4_ratios())?;
+        draw_fig4(png, &rows)?;
+        Ok(fig4_csv(&rows))
+    })?;
+    let fig5_caption = "Fig. 5 (paper Fig. 2): sphere, hemisphere and plane of 20 defenders with their nets";
+    figure(&mut staged, "fig5_formations", fig5_caption, &|png| {
+        let (panels, half_extent_m) = fig5_data()?;
+        draw_fig5(png, &panels, half_extent_m)?;
+        Ok(fig5_csv(&panels))
+    })?;
+    if args.all {
+        let fig6_caption = "Fig. 6: dominance regions Dom_est ⊆ Dom of the default scenario (paper §V)";
+        figure(&mut staged, "fig6_dominance", fig6_caption, &fig6)?;
+        let fig7_caption = "Fig. 7: the four phases of the default run";
+        figure(&mut staged, "fig7_phases", fig7_caption, &fig7)?;
+        staged.write("index.html", index_html(&index).as_bytes())?;
+    }
+    progress.finish();
 
     let dir = staged.commit()?;
-    print_stdout(&format!("wrote Figs. 3, 4, 5 (PNG + CSV) to {}", dir.display()))?;
+    let which =
+        if args.all { "Figs. 3, 4, 5, 6, 7 (PNG + CSV) and index.html" } else { "Figs. 3, 4, 5 (PNG + CSV)" };
+    print_stdout(&format!("wrote {which} to {}", dir.display()))?;
     Ok(())
 }
 

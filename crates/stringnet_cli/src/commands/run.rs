@@ -55,10 +55,13 @@ pub fn run(args: &Args) -> Result<()> {
         Mission::new(scenario).map_err(|e| InputError(format!("scenario cannot be set up: {e}")))?;
     let mut recorder = Recorder::new(&mission, true);
     let mut snapshots = SnapshotCollector::new(&mission);
+    let progress = crate::progress::Progress::bar(mission.scenario.config.time.t_max_s as u64, "simulated s");
     let outcome = mission.run(|m, report| {
         recorder.observe(m, report);
         snapshots.observe(m, report);
+        progress.set_position(m.world.t_s as u64);
     });
+    progress.finish();
     let wall_time_s = started.elapsed().as_secs_f64();
     let files = recorder.finish(&mission, outcome, wall_time_s);
 

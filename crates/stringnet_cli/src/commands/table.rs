@@ -6,6 +6,7 @@
 use crate::InputError;
 use crate::commands::formation::{MAX_DEFENDERS, MIN_DEFENDERS};
 use crate::output::{print_stdout, write_atomic};
+use crate::progress::{Progress, is_quiet};
 use anyhow::{Result, anyhow};
 use std::path::PathBuf;
 use stringnet_math::min_defenders::{TABLE_MAX_N, r_rel_table, r_rel_table_tsv};
@@ -32,12 +33,16 @@ pub fn run(args: &Args) -> Result<()> {
         ))
         .into());
     }
+    let progress = Progress::spinner(&format!("R_rel(N) for N = 4..={}", args.max_n));
     let rows = r_rel_table(args.max_n).map_err(|e| anyhow!("building the table: {e}"))?;
+    progress.finish();
     let tsv = r_rel_table_tsv(&rows);
     match &args.out {
         Some(path) => {
             write_atomic(path, tsv.as_bytes())?;
-            eprintln!("wrote R_rel for N = 4..={} to {}", args.max_n, path.display());
+            if !is_quiet() {
+                eprintln!("wrote R_rel for N = 4..={} to {}", args.max_n, path.display());
+            }
         }
         None => print_stdout(tsv.trim_end())?,
     }

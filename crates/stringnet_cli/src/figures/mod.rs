@@ -6,6 +6,9 @@
 //! writes it. Text uses the embedded DejaVu Sans (no system fonts), registered once by
 //! [`register_font`].
 
+pub mod fig6_dominance;
+pub mod fig7_phases;
+pub mod index_page;
 pub mod line_chart;
 pub mod net3d;
 pub mod snapshots;

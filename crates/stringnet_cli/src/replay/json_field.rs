@@ -97,9 +97,7 @@ pub fn each<'a, T>(
         .array()?
         .iter()
         .enumerate()
-        .map(|(i, value)| {
-            read(&Field { file: field.file, value, path: format!("{}[{i}]", field.path) })
-        })
+        .map(|(i, value)| read(&Field { file: field.file, value, path: format!("{}[{i}]", field.path) }))
         .collect()
 }
 

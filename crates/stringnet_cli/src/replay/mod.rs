@@ -5,9 +5,12 @@
 //!
 //! - [`run_files`] reads and checks the run's files into the page's data;
 //! - [`json_field`] names the file and dotted field of a malformed value;
-//! - [`page`] assembles the HTML with the data embedded safely.
+//! - [`page`] assembles the HTML with the data embedded safely;
+//! - `mcap_export` (feature `mcap`) writes the positions as an MCAP file for Foxglove.
 
 pub mod json_field;
+#[cfg(feature = "mcap")]
+pub mod mcap_export;
 pub mod page;
 pub mod run_files;
 
@@ -24,6 +27,5 @@ pub fn build_page(dir: &Path) -> Result<String> {
 pub fn write_beside(page_path: &Path) -> Result<()> {
     let dir = page_path.parent().unwrap_or(Path::new("."));
     let page = build_page(dir).map_err(|e| anyhow::anyhow!("building replay.html: {e:#}"))?;
-    std::fs::write(page_path, page)
-        .map_err(|e| anyhow::anyhow!("writing {}: {e}", page_path.display()))
+    std::fs::write(page_path, page).map_err(|e| anyhow::anyhow!("writing {}: {e}", page_path.display()))
 }

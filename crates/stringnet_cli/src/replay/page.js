@@ -336,6 +336,9 @@
     scrub.value = String(Math.round(SCRUB_MAX * (t - t0) / span));
     controls.update();
     renderer.render(scene, camera);
+    if (!document.body.hasAttribute("data-load-ms")) {
+      document.body.setAttribute("data-load-ms", performance.now().toFixed(0));
+    }
     document.body.setAttribute("data-ready", t.toFixed(2));
   }
 

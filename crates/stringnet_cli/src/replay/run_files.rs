@@ -134,7 +134,10 @@ pub fn read_run(dir: &Path) -> Result<ReplayData> {
     let n_attackers = required(&s, "n_attackers", Field::usize)?;
     let n_defenders = required(&s, "n_defenders", Field::usize)?;
     let sphere = |f: &Field<'_>| {
-        Ok(Sphere { centre_m: required(f, "centre_m", point)?, radius_m: required(f, "radius_m", Field::f64)? })
+        Ok(Sphere {
+            centre_m: required(f, "centre_m", point)?,
+            radius_m: required(f, "radius_m", Field::f64)?,
+        })
     };
     let (protected, safe) = required(&s, "scenario", |sc| {
         Ok((required(sc, "protected_area", sphere)?, required(sc, "safe_area", sphere)?))
@@ -195,7 +198,9 @@ fn mark(f: &Field<'_>) -> Result<Mark, InputError> {
     let text = |key: &str| optional(f, key, |v| Ok(v.value.to_string().trim_matches('"').to_owned()));
     let team = text("team")?.map(|t| format!("team {t}: ")).unwrap_or_default();
     let detail = match kind.as_str() {
-        "phase_changed" => format!("{} → {}", text("from")?.unwrap_or_default(), text("to")?.unwrap_or_default()),
+        "phase_changed" => {
+            format!("{} → {}", text("from")?.unwrap_or_default(), text("to")?.unwrap_or_default())
+        }
         "net_attached" => format!("{} net attached", text("state")?.unwrap_or_default()),
         "contact" => format!(
             "attacker {} touches face {}",
@@ -347,7 +352,8 @@ fn parse_trajectory(
 fn fates_from_final_positions(tr: &Trajectory, p: &Sphere, s: &Sphere, n_attackers: usize) -> Vec<Fate> {
     let last = tr.attackers_dm.len().saturating_sub(3 * n_attackers);
     let inside = |a: &[i32], sphere: &Sphere| {
-        let d2: f64 = (0..3).map(|k| (f64::from(a[k]) * DISPLAY_RESOLUTION_M - sphere.centre_m[k]).powi(2)).sum();
+        let d2: f64 =
+            (0..3).map(|k| (f64::from(a[k]) * DISPLAY_RESOLUTION_M - sphere.centre_m[k]).powi(2)).sum();
         d2.sqrt() <= sphere.radius_m
     };
     (0..n_attackers)
@@ -397,7 +403,8 @@ mod tests {
 
     #[test]
     fn net_json_accepts_a_missing_team_and_attackers() {
-        let v = serde_json::json!([{"t_from": 0, "t_to": 1, "state": "open", "edges": [[0, 1]], "faces": []}]);
+        let v =
+            serde_json::json!([{"t_from": 0, "t_to": 1, "state": "open", "edges": [[0, 1]], "faces": []}]);
         let nets = each(&Field::root("net.json", &v), net_span).unwrap();
         assert_eq!((nets[0].team, nets[0].attackers.len()), (0, 0));
         let v = serde_json::json!([{"t_from": 0, "t_to": 1, "state": "open", "edges": [[0]], "faces": []}]);
