@@ -2,8 +2,10 @@
 //! scenario name neither breaks nor runs, and headless Chromium loads the page with no script
 //! error, advances the timeline and shows the nets (checked on a screenshot).
 //!
-//! Chromium is `$CHROMIUM` or `chromium` on the PATH (`.ci/run` installs Debian's). Without it the
+//! Chromium is `$CHROMIUM` or `/usr/bin/chromium` (`.ci/run` installs Debian's). Without it the
 //! browser tests fail when `CI` is set and say so; elsewhere they print that they did not run.
+
+#![allow(clippy::unwrap_used)]
 
 mod common;
 

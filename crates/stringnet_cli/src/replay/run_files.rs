@@ -263,6 +263,15 @@ struct Trajectory {
     team_phase: Vec<Vec<usize>>,
 }
 
+/// One sample of `trajectory.csv`.
+#[derive(Debug)]
+struct Sample {
+    t_s: f64,
+    attackers_dm: Vec<i32>,
+    defenders_dm: Vec<i32>,
+    phases: Vec<usize>,
+}
+
 /// Parses `trajectory.csv` (`t,phase,role,id,x,y,z,…`, one row per agent per sample) into
 /// display frames, keeping every k-th sample (and the last) so that the positions stay within
 /// [`MAX_DISPLAY_NUMBERS`].
@@ -284,7 +293,7 @@ fn parse_trajectory(
     let mut att = vec![0i32; 3 * n_attackers];
     let mut def = vec![0i32; 3 * n_defenders];
     let mut phases = vec![0usize; n_teams];
-    let mut frames: Vec<(f64, Vec<i32>, Vec<i32>, Vec<usize>)> = Vec::new();
+    let mut frames: Vec<Sample> = Vec::new();
     for (i, line) in lines {
         let n = i + 1;
         let cols: Vec<&str> = line.split(',').collect();
@@ -294,7 +303,12 @@ fn parse_trajectory(
         if t != frame_t {
             if !frame_t.is_empty() {
                 let t_s = frame_t.parse().map_err(|_| bad(n - 1, "t: expected a number"))?;
-                frames.push((t_s, att.clone(), def.clone(), phases.clone()));
+                frames.push(Sample {
+                    t_s,
+                    attackers_dm: att.clone(),
+                    defenders_dm: def.clone(),
+                    phases: phases.clone(),
+                });
             }
             frame_t = t.to_owned();
         }
@@ -329,7 +343,7 @@ fn parse_trajectory(
     }
     if !frame_t.is_empty() {
         let t_s = frame_t.parse().map_err(|_| bad(csv.lines().count(), "t: expected a number"))?;
-        frames.push((t_s, att, def, phases));
+        frames.push(Sample { t_s, attackers_dm: att, defenders_dm: def, phases });
     }
     if frames.is_empty() {
         return Err(bad(2, "no samples"));
@@ -337,12 +351,12 @@ fn parse_trajectory(
     let per_frame = 3 * (n_attackers + n_defenders);
     tr.frame_stride = (frames.len() * per_frame).div_ceil(MAX_DISPLAY_NUMBERS).max(1);
     let last = frames.len() - 1;
-    for (i, (t_s, a, d, p)) in frames.into_iter().enumerate() {
+    for (i, f) in frames.into_iter().enumerate() {
         if i % tr.frame_stride == 0 || i == last {
-            tr.times_s.push(t_s);
-            tr.attackers_dm.extend(a);
-            tr.defenders_dm.extend(d);
-            tr.team_phase.push(p);
+            tr.times_s.push(f.t_s);
+            tr.attackers_dm.extend(f.attackers_dm);
+            tr.defenders_dm.extend(f.defenders_dm);
+            tr.team_phase.push(f.phases);
         }
     }
     Ok(tr)
