@@ -36,7 +36,7 @@ enum Command {
     MinDefenders(commands::min_defenders::Args),
     /// Regenerate the stored table R_rel(N) = R_max / ρ_sn.
     Table(commands::table::Args),
-    /// The paper's formation figures (Figs. 3, 4, 5) as PNG with their CSV data.
+    /// The paper's figures as PNG with their CSV data (Figs. 3, 4, 5; with --all also 6, 7).
     Figures(commands::figures::Args),
     /// Dominance regions: where the defenders are guaranteed to gather in time (paper §V).
     Dominance(commands::dominance::Args),

@@ -243,7 +243,8 @@
   legend.appendChild(swatchLine(COLOR.S, "S (safe)"));
 
   var fates = document.getElementById("fates");
-  fates.appendChild(el("div", "fates at the end (" + D.outcome + ")"));
+  fates.appendChild(el("div", D.fates_recorded ? "fates at the end (" + D.outcome + ")"
+    : "where each attacker ends (the summary records no fates)"));
   D.fates.forEach(function (f) {
     fates.appendChild(el("div", "attacker " + f.id + ": " + f.fate + (f.t_s === null ? "" : " at " + f.t_s.toFixed(1) + " s")));
   });

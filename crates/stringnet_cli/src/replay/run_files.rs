@@ -64,7 +64,7 @@ pub struct Fate {
     /// Attacker id.
     pub id: usize,
     /// `herded`, `breached`, `free` (from `summary.json`), or where it ended when the summary
-    /// has no fates (`in S`, `in P`, `outside P and S`).
+    /// has no fates (`ends in S`, `ends in P`, `ends outside P and S`).
     pub fate: String,
     /// When the fate was decided [s], if recorded.
     pub t_s: Option<f64>,
@@ -108,6 +108,8 @@ pub struct ReplayData {
     pub marks: Vec<Mark>,
     /// Each attacker's fate at the end.
     pub fates: Vec<Fate>,
+    /// Whether the fates are `summary.json`'s (else they are where each attacker ended).
+    pub fates_recorded: bool,
 }
 
 /// Reads and parses a JSON file of the run folder.
@@ -147,10 +149,10 @@ pub fn read_run(dir: &Path) -> Result<ReplayData> {
     let defender_team = defender_teams(&s, &nets, n_defenders)?;
     let trajectory = parse_trajectory(&csv, n_attackers, n_defenders, &defender_team)?;
     let marks = each(&Field::root("events.json", &events), mark)?;
-    let fates = match optional(&s, "attackers", |f| each(f, fate))? {
-        Some(fates) => fates,
-        None => fates_from_final_positions(&trajectory, &protected, &safe, n_attackers),
-    };
+    let recorded = optional(&s, "attackers", |f| each(f, fate))?;
+    let fates_recorded = recorded.is_some();
+    let fates =
+        recorded.unwrap_or_else(|| fates_from_final_positions(&trajectory, &protected, &safe, n_attackers));
     Ok(ReplayData {
         name,
         outcome,
@@ -169,6 +171,7 @@ pub fn read_run(dir: &Path) -> Result<ReplayData> {
         nets,
         marks,
         fates,
+        fates_recorded,
     })
 }
 
@@ -374,11 +377,11 @@ fn fates_from_final_positions(tr: &Trajectory, p: &Sphere, s: &Sphere, n_attacke
         .map(|id| {
             let a = &tr.attackers_dm[last + 3 * id..last + 3 * id + 3];
             let fate = if inside(a, p) {
-                "in P"
+                "ends in P"
             } else if inside(a, s) {
-                "in S"
+                "ends in S"
             } else {
-                "outside P and S"
+                "ends outside P and S"
             };
             Fate { id, fate: fate.to_owned(), t_s: None }
         })
