@@ -19,7 +19,7 @@ headless() { # url mode...
 "$bin" run default --out "$tmp/default" >/dev/null
 closed=$(python3 -c "import json,sys; n=[x for x in json.load(open(sys.argv[1])) if x['state']=='closed'][0]; print(round(n['t_from']+0.25*(n['t_to']-n['t_from']),1))" "$tmp/default/net.json")
 mkdir -p docs/img
-for moment in "gathering:t=18" "closed:t=$closed" "end:t=end"; do
+for moment in "gathering:t=25" "closed:t=$closed" "end:t=end"; do
   name=${moment%%:*}
   headless "file://$tmp/default/replay.html#${moment#*:}" --screenshot="$tmp/$name.png" >/dev/null
   cp "$tmp/$name.png" "docs/img/replay_$name.png"
