@@ -428,4 +428,43 @@ mod tests {
         let e = each(&Field::root("net.json", &v), net_span).unwrap_err();
         assert_eq!(e.0, "net.json: [0].edges[0]: expected 2 indices");
     }
+
+    #[test]
+    fn long_runs_are_decimated_to_the_display_budget_keeping_the_last_sample() {
+        let n_def = 500;
+        let frames = 2 * MAX_DISPLAY_NUMBERS / (3 * (n_def + 1)) + 7;
+        let mut csv = String::from("t,phase,role,id,x,y,z\n");
+        for f in 0..frames {
+            csv.push_str(&format!("{f},herding,attacker,0,{f},0,0\n"));
+            for j in 0..n_def {
+                csv.push_str(&format!("{f},herding,defender,{j},0,{j},0\n"));
+            }
+        }
+        let tr = parse_trajectory(&csv, 1, n_def, &vec![0; n_def]).unwrap();
+        assert_eq!(tr.frame_stride, 3);
+        assert!(tr.attackers_dm.len() + tr.defenders_dm.len() <= MAX_DISPLAY_NUMBERS + 3 * (n_def + 1));
+        assert_eq!(*tr.times_s.last().unwrap(), (frames - 1) as f64, "the last sample is kept");
+        assert_eq!(tr.times_s[1], 3.0);
+    }
+
+    #[test]
+    fn teams_come_from_the_summary_else_from_the_nets() {
+        let nets = vec![NetSpan {
+            t_from: 0.0,
+            t_to: 1.0,
+            team: 1,
+            state: "open".into(),
+            edges: vec![[2, 3]],
+            faces: vec![],
+            attackers: vec![],
+        }];
+        let empty = serde_json::json!({});
+        assert_eq!(defender_teams(&Field::root("summary.json", &empty), &nets, 4).unwrap(), vec![0, 0, 1, 1]);
+        let summary =
+            serde_json::json!({"teams": [{"id": 0, "defenders": [0, 3]}, {"id": 1, "defenders": [1, 2]}]});
+        let teams = defender_teams(&Field::root("summary.json", &summary), &nets, 4).unwrap();
+        assert_eq!(teams, vec![0, 1, 1, 0]);
+        let e = defender_teams(&Field::root("summary.json", &summary), &nets, 3).unwrap_err();
+        assert!(e.0.contains("defender id 3"), "{}", e.0);
+    }
 }
