@@ -179,6 +179,12 @@ fn chromium_loads_the_page_advances_the_timeline_and_shows_the_closed_net() {
     assert_eq!(body_attr(&dom, "data-ready"), Some(format!("{t_closed:.2}")), "the timeline did not advance");
     assert!(dom.contains("phase: herding"), "the HUD shows the phase");
 
+    // Without a time in the URL the run plays: the drawn time moves on by itself.
+    let playing = headless(&browser, &page, "", "--dump-dom");
+    assert_eq!(body_attr(&playing, "data-errors").as_deref(), Some("0"), "script errors while playing");
+    let t_played: f64 = body_attr(&playing, "data-ready").unwrap().parse().unwrap();
+    assert!(t_played > 0.5, "playback did not advance (t = {t_played} s)");
+
     let shot = dir.join("closed.png");
     headless(&browser, &page, &format!("t={t_closed:.2}"), &format!("--screenshot={}", shot.display()));
     let (net_pixels, drawn) = count_pixels(&shot, CLOSED_NET_RGB);
