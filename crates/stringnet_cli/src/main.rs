@@ -7,6 +7,8 @@ mod commands;
 mod figures;
 mod input_error;
 mod output;
+mod progress;
+mod replay;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -17,6 +19,9 @@ pub use input_error::InputError;
 #[derive(Debug, Parser)]
 #[command(name = "stringnet", version, about)]
 struct Cli {
+    /// Print nothing but errors (no progress, no result lines).
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -31,10 +36,12 @@ enum Command {
     MinDefenders(commands::min_defenders::Args),
     /// Regenerate the stored table R_rel(N) = R_max / ρ_sn.
     Table(commands::table::Args),
-    /// The paper's formation figures (Figs. 3, 4, 5) as PNG with their CSV data.
+    /// The paper's figures as PNG with their CSV data (Figs. 3, 4, 5; with --all also 6, 7).
     Figures(commands::figures::Args),
     /// Dominance regions: where the defenders are guaranteed to gather in time (paper §V).
     Dominance(commands::dominance::Args),
+    /// Rebuild a run folder's self-contained 3D replay page (replay.html).
+    Replay(commands::replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +49,7 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return input_error::report_clap(&e),
     };
+    progress::set_quiet(cli.quiet);
     let result = match &cli.command {
         Command::Run(a) => commands::run::run(a),
         Command::Formation(a) => commands::formation::run(a),
@@ -49,6 +57,7 @@ fn main() -> ExitCode {
         Command::Table(a) => commands::table::run(a),
         Command::Figures(a) => commands::figures::run(a),
         Command::Dominance(a) => commands::dominance::run(a),
+        Command::Replay(a) => commands::replay::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -55,10 +55,13 @@ pub fn run(args: &Args) -> Result<()> {
         Mission::new(scenario).map_err(|e| InputError(format!("scenario cannot be set up: {e}")))?;
     let mut recorder = Recorder::new(&mission, true);
     let mut snapshots = SnapshotCollector::new(&mission);
+    let progress = crate::progress::Progress::bar(mission.scenario.config.time.t_max_s as u64, "simulated s");
     let outcome = mission.run(|m, report| {
         recorder.observe(m, report);
         snapshots.observe(m, report);
+        progress.set_position(m.world.t_s as u64);
     });
+    progress.finish();
     let wall_time_s = started.elapsed().as_secs_f64();
     let files = recorder.finish(&mission, outcome, wall_time_s);
 
@@ -69,6 +72,7 @@ pub fn run(args: &Args) -> Result<()> {
     staged.write("events.json", files.events_json.as_bytes())?;
     let png = staged.path("snapshots.png");
     snapshots.render(&mission, &png).context("drawing snapshots.png")?;
+    crate::replay::write_beside(&staged.path("replay.html"))?;
     let dir = staged.commit()?;
 
     let w = &mission.world;
