@@ -69,6 +69,7 @@ fn bench_allocation(c: &mut Criterion) {
     let ids: Vec<usize> = (0..attackers.len()).collect();
     let params = ClusterParams::new(40.0, 45.0).unwrap_or_else(|e| panic!("{e}"));
     let previous = track_clusters(&[], ClusterId(0), cluster_attackers(&ids, &attackers, params)).clusters;
+    assert_eq!(previous.len(), 6, "the bench world has six clusters");
     c.bench_function("replan_60_attackers_100_defenders", |b| {
         b.iter(|| replan(black_box(&attackers), &ids, black_box(&defenders), &previous))
     });

@@ -190,10 +190,12 @@ pub fn reallocate_teams(
     let served = served_demands(defenders.len(), demands);
     let slots: Vec<&TeamDemand> = served.iter().flat_map(|d| std::iter::repeat_n(*d, d.team_size)).collect();
     let (rows, cols) = (slots.len(), defenders.len());
+    // One time per (cluster, defender), copied to the cluster's identical slot rows.
     let mut cost = Vec::with_capacity(rows * cols);
-    for slot in &slots {
+    for demand in &served {
+        let start = cost.len();
         for d in defenders {
-            let t = time_s(d.position_m.distance(slot.gathering_point_m));
+            let t = time_s(d.position_m.distance(demand.gathering_point_m));
             if !t.is_finite() {
                 return Err(AllocationError::Invalid {
                     field: format!("time_s(defender {})", d.id),
@@ -202,6 +204,9 @@ pub fn reallocate_teams(
                 });
             }
             cost.push(t);
+        }
+        for _ in 1..demand.team_size {
+            cost.extend_from_within(start..start + cols);
         }
     }
     let matrix = CostMatrix::new(rows, cols, cost)?;
