@@ -153,13 +153,13 @@ pub fn cluster_attackers(ids: &[usize], positions_m: &[Vec3], params: ClusterPar
     }
     let mut components: Vec<Vec<(usize, Vec3)>> = Vec::new();
     let mut component_of_root = vec![usize::MAX; n];
-    for i in 0..n {
+    for (i, point) in points.iter().enumerate() {
         let r = root(&mut parent, i);
         if component_of_root[r] == usize::MAX {
             component_of_root[r] = components.len();
             components.push(Vec::new());
         }
-        components[component_of_root[r]].push(points[i]);
+        components[component_of_root[r]].push(*point);
     }
     let mut out = Vec::with_capacity(components.len());
     for c in components {
