@@ -1,10 +1,12 @@
 //! Claim (SPEC "An adversarial swarm and a closed-loop defence", attacker models): every bundled
 //! adversarial scenario (`scenarios/adversarial/`) loads, and its attackers' commands stay within
-//! `ū_a` at every step of a mission run with today's defence (the first 120 s, which cover the
-//! split, the evasion, the feint's hold and the scripted groups' first waypoints); the run is
-//! deterministic (two runs give bit-identical attacker states).
+//! `ū_a` at every step of a mission run with today's defence (to its end, or 300 s for the two
+//! that run to `t_max`: the feint holding off and the climbing `altitude` swarm); the run is
+//! deterministic (two runs give bit-identical attacker states); a splitting swarm is, at the end
+//! of its run, in as many groups as it was asked for, attacker `i` in group `i mod groups`.
 
 use stringnet_math::Vec3;
+use stringnet_math::clusters::{ClusterParams, cluster_attackers};
 use stringnet_sim::mission::Mission;
 use stringnet_sim::scenario::Scenario;
 
@@ -44,10 +46,21 @@ fn run_bounded(name: &str, text: &str, duration_s: f64) -> Vec<Vec3> {
 #[test]
 fn adversarial_scenarios_keep_their_input_bound_and_are_deterministic() {
     for (name, text) in SCENARIOS {
-        let first = run_bounded(name, text, 120.0);
-        assert!(first.iter().all(|p| p.is_finite()), "{name}");
+        let end = run_bounded(name, text, 300.0);
+        assert!(end.iter().all(|p| p.is_finite()), "{name}");
+        let groups = match name {
+            "split-2" => 2,
+            "split-3" => 3,
+            _ => continue,
+        };
+        let ids: Vec<usize> = (0..end.len()).collect();
+        let clusters = cluster_attackers(&ids, &end, ClusterParams::new(40.0, 45.0).unwrap());
+        assert_eq!(clusters.len(), groups, "{name}: {clusters:?}");
+        for c in &clusters {
+            assert!(c.members.iter().all(|i| i % groups == c.members[0] % groups), "{name}: {clusters:?}");
+        }
         if name == "split-2" {
-            assert_eq!(first, run_bounded(name, text, 120.0), "{name}: not deterministic");
+            assert_eq!(end, run_bounded(name, text, 300.0), "{name}: not deterministic");
         }
     }
 }
