@@ -401,6 +401,33 @@ mod tests {
         }
     }
 
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn reallocation_reaches_the_same_bottleneck_and_keeps_an_optimal_allocation_unchanged(
+            positions in prop::collection::vec(p(), 1..=12),
+            goals in prop::collection::vec((p(), 1usize..4), 1..=3),
+            lost in 0usize..12,
+        ) {
+            let defenders: Vec<AvailableDefender> =
+                positions.iter().enumerate().map(|(id, &position_m)| AvailableDefender { id, position_m }).collect();
+            let demands: Vec<TeamDemand> = goals.iter().enumerate().map(|(k, &(g, n))| TeamDemand {
+                cluster: ClusterId(k as u32), gathering_point_m: g, team_size: n, time_to_protected_s: k as f64,
+            }).collect();
+            let fresh = allocate_teams(&defenders, &demands, t_opt).unwrap();
+            let same = reallocate_teams(&defenders, &demands, t_opt, &fresh.teams).unwrap();
+            prop_assert_eq!(&same.teams, &fresh.teams);
+            // After losing one defender: the fresh optimum's bottleneck, and no more moves than needed
+            // (every kept defender that could stay within the bottleneck does, checked by count).
+            let left: Vec<AvailableDefender> = defenders.iter().copied().filter(|d| d.id != lost).collect();
+            let again = reallocate_teams(&left, &demands, t_opt, &fresh.teams).unwrap();
+            let optimum = allocate_teams(&left, &demands, t_opt).unwrap();
+            prop_assert!((again.latest_gathering_s - optimum.latest_gathering_s).abs() <= 1e-12);
+            let kept = |a: &Allocation| a.teams.iter().filter(|t| fresh.cluster_of(t.0) == Some(t.1)).count();
+            prop_assert!(kept(&again) >= kept(&optimum));
+        }
+    }
+
     #[test]
     fn too_few_defenders_serve_the_most_urgent_cluster_first() {
         let defenders: Vec<AvailableDefender> =

@@ -285,6 +285,23 @@ mod tests {
     }
 
     #[test]
+    fn adversarial_memories_round_trip_through_json() {
+        fn round_trip<T: Serialize + for<'de> Deserialize<'de> + PartialEq + std::fmt::Debug>(x: T) {
+            let text = serde_json::to_string(&x).unwrap();
+            assert_eq!(serde_json::from_str::<T>(&text).unwrap(), x, "{text}");
+        }
+        round_trip(evade::EvadeMemory { triggered: true, side: Some([0.0, -1.0, 0.25]) });
+        round_trip(split::SplitMemory { sides: vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]] });
+        round_trip(feint::FeintMode::Hold { stopped_since_s: Some(12.5) });
+        round_trip(feint::FeintMode::Dash { side: [0.0, 0.0, 1.0] });
+        round_trip(scripted::ScriptedMember {
+            group: Some(1),
+            offset_m: [25.0, 0.0, -3.0],
+            next_waypoint: 2,
+        });
+    }
+
+    #[test]
     fn bad_parameters_are_rejected_naming_the_field() {
         let lf = |f: fn(&mut LeaderFollowerParams)| {
             let mut p = LeaderFollowerParams::default();
