@@ -9,6 +9,7 @@ pub mod perception;
 pub mod phases;
 pub mod recorder;
 pub mod scenario;
+pub mod sweep;
 pub mod tracking;
 pub mod virtual_body;
 pub mod world;

@@ -1,0 +1,227 @@
+//! One episode: draw, validate, run the mission to its end, and reduce it to one row.
+//!
+//! Every read of a finished mission's results is in [`mission_results`], so a change of the mission's
+//! outcome set or metrics is adapted in one place. A draw the scenario validator rejects, a mission
+//! that cannot be set up, and a panic are rows with their own outcome; none stops the sweep.
+
+use super::draw::{DrawnInputs, draw_episode, episode_seed};
+use super::spec::SweepSpec;
+use crate::mission::{Event, Mission, Outcome, StepReport};
+use crate::phases::PhaseName;
+use crate::recorder::PhaseTimes;
+use crate::scenario::{Scenario, ScenarioConfig};
+use crate::world::NetState;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use stringnet_math::Vec3;
+
+/// How an episode ended: the mission's outcome, or why there was none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EpisodeOutcome {
+    /// The mission ran to a termination reason.
+    Mission(Outcome),
+    /// The drawn scenario was rejected by the validator or could not be set up.
+    Rejected,
+    /// The episode panicked.
+    Panicked,
+}
+
+impl EpisodeOutcome {
+    /// The name written in `results.csv`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EpisodeOutcome::Mission(o) => o.as_str(),
+            EpisodeOutcome::Rejected => "rejected",
+            EpisodeOutcome::Panicked => "panicked",
+        }
+    }
+
+    /// How bad the outcome is for `--keep` (larger is worse): a panic, then non-finite state, a
+    /// breach, a timeout, an incomplete enclosure, a herd; rejected draws are never kept.
+    pub fn severity(self) -> u8 {
+        match self {
+            EpisodeOutcome::Panicked => 6,
+            EpisodeOutcome::Mission(Outcome::NonFinite) => 5,
+            EpisodeOutcome::Mission(Outcome::Breached) => 4,
+            EpisodeOutcome::Mission(Outcome::Timeout) => 3,
+            EpisodeOutcome::Mission(Outcome::NotAllEnclosed) => 2,
+            EpisodeOutcome::Mission(Outcome::Herded) => 1,
+            EpisodeOutcome::Rejected => 0,
+        }
+    }
+}
+
+/// The mission's results of one episode (absent for rejected and panicked episodes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissionResults {
+    /// Entry times of the phases [s].
+    pub phase_times: PhaseTimes,
+    /// Steps taken.
+    pub steps: u64,
+    /// Attackers inside the closed net when it closed.
+    pub attackers_enclosed_at_closure: usize,
+    /// Attackers inside `S` at the end.
+    pub attackers_in_s: usize,
+    /// Attackers inside `P` at the end.
+    pub attackers_in_p: usize,
+    /// Closest approach of any attacker to `P`'s surface [m].
+    pub min_attacker_distance_to_p_m: f64,
+    /// Longest attached edge seen [m].
+    pub max_attached_edge_m: f64,
+    /// Attacker–net contacts resolved.
+    pub net_contacts: u64,
+    /// Condition 1 violations started.
+    pub edge_violations: u64,
+    /// No gathering centre gave the lead ΔT_g.
+    pub gathering_infeasible: bool,
+}
+
+/// One row of `results.csv` (the wall time is the caller's: this crate has no clock).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeRow {
+    /// Episode index.
+    pub episode: u64,
+    /// Episode seed (also the scenario's seed).
+    pub seed: u64,
+    /// How it ended.
+    pub outcome: EpisodeOutcome,
+    /// What was drawn (absent if the draw itself failed).
+    pub inputs: Option<DrawnInputs>,
+    /// The mission's results.
+    pub results: Option<MissionResults>,
+    /// Why the episode was rejected or what the panic said (one line).
+    pub error: String,
+    /// Wall time of the episode [s].
+    pub wall_time_s: f64,
+}
+
+/// Phase entry times from the step reports (the same rule as the run recorder's).
+#[derive(Debug, Default)]
+struct PhaseClock(PhaseTimes);
+
+impl PhaseClock {
+    fn observe(&mut self, mission: &Mission, report: &StepReport) {
+        for e in &report.events {
+            match e {
+                Event::PhaseChanged { t_s, to: PhaseName::Seeking, .. } => self.0.seeking = Some(*t_s),
+                Event::PhaseChanged { t_s, to: PhaseName::Enclosing, .. } => self.0.enclosing = Some(*t_s),
+                Event::PhaseChanged { t_s, to: PhaseName::Herding, .. } => self.0.herding = Some(*t_s),
+                Event::NetAttached { t_s, state: NetState::Closed, .. } => self.0.closed = Some(*t_s),
+                Event::Finished { .. } => self.0.done = Some(mission.world.t_s),
+                _ => {}
+            }
+        }
+    }
+}
+
+/// Reduces a finished mission to its results: the one place that reads a mission's results.
+pub fn mission_results(mission: &Mission, phase_times: PhaseTimes) -> MissionResults {
+    let w = &mission.world;
+    let cfg = &mission.scenario.config;
+    let inside = |centre: [f64; 3], radius_m: f64| {
+        let c = Vec3::from_array(centre);
+        w.attackers.iter().filter(|a| a.position_m.distance(c) < radius_m).count()
+    };
+    MissionResults {
+        phase_times,
+        steps: w.steps,
+        attackers_enclosed_at_closure: w.enclosed_at_closure.iter().filter(|e| **e).count(),
+        attackers_in_s: inside(cfg.safe_area.centre_m, cfg.safe_area.radius_m),
+        attackers_in_p: inside(cfg.protected_area.centre_m, cfg.protected_area.radius_m),
+        min_attacker_distance_to_p_m: w.metrics.min_attacker_distance_to_p_m,
+        max_attached_edge_m: w.metrics.max_attached_edge_m,
+        net_contacts: w.metrics.net_contacts,
+        edge_violations: w.metrics.edge_violations,
+        gathering_infeasible: mission.derived.gathering_infeasible,
+    }
+}
+
+/// The validated scenario of an episode, or why it has none (for reruns with full outputs).
+pub fn episode_scenario(
+    base: &ScenarioConfig,
+    spec: &SweepSpec,
+    sweep_seed: u64,
+    episode: u64,
+) -> Result<(Scenario, DrawnInputs), String> {
+    let (config, inputs) = draw_episode(base, spec, episode_seed(sweep_seed, episode))?;
+    let scenario = config.validate().map_err(|e| e.to_string())?;
+    Ok((scenario, inputs))
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| String::from("panic without a message"))
+}
+
+/// Runs episode `episode` of the sweep to its row (`wall_time_s` left 0 for the caller).
+pub fn run_episode(base: &ScenarioConfig, spec: &SweepSpec, sweep_seed: u64, episode: u64) -> EpisodeRow {
+    let seed = episode_seed(sweep_seed, episode);
+    let mut row = EpisodeRow {
+        episode,
+        seed,
+        outcome: EpisodeOutcome::Rejected,
+        inputs: None,
+        results: None,
+        error: String::new(),
+        wall_time_s: 0.0,
+    };
+    let drawn = catch_unwind(AssertUnwindSafe(|| -> Result<(Outcome, MissionResults), String> {
+        let (scenario, inputs) = episode_scenario(base, spec, sweep_seed, episode).map_err(|e| {
+            if let Ok((_, inputs)) = draw_episode(base, spec, seed) {
+                row.inputs = Some(inputs);
+            }
+            e
+        })?;
+        row.inputs = Some(inputs);
+        let mut mission = Mission::new(scenario).map_err(|e| format!("scenario cannot be set up: {e}"))?;
+        let mut clock = PhaseClock::default();
+        let outcome = mission.run(|m, report| clock.observe(m, report));
+        Ok((outcome, mission_results(&mission, clock.0)))
+    }));
+    match drawn {
+        Ok(Ok((outcome, results))) => {
+            row.outcome = EpisodeOutcome::Mission(outcome);
+            row.results = Some(results);
+        }
+        Ok(Err(message)) => row.error = message,
+        Err(payload) => {
+            row.outcome = EpisodeOutcome::Panicked;
+            row.error = panic_message(payload.as_ref());
+        }
+    }
+    row
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::spec::DistanceDist;
+
+    fn short_base() -> ScenarioConfig {
+        let mut c = Scenario::default_embedded().map(|s| s.config).unwrap_or_else(|e| panic!("{e}"));
+        c.time.t_max_s = 2.0;
+        c
+    }
+
+    #[test]
+    fn a_short_episode_times_out_with_its_results() {
+        let row = run_episode(&short_base(), &SweepSpec::default(), 1, 0);
+        assert_eq!(row.outcome, EpisodeOutcome::Mission(Outcome::Timeout), "{}", row.error);
+        let r = row.results.unwrap_or_else(|| panic!("no results"));
+        assert_eq!(r.steps, 200);
+        assert_eq!(r.phase_times.done, Some(2.0));
+        assert!(r.min_attacker_distance_to_p_m.is_finite());
+    }
+
+    #[test]
+    fn a_draw_the_validator_rejects_is_a_rejected_row_with_the_field() {
+        // A start distance inside P is rejected by the scenario validator.
+        let spec = SweepSpec { distance: DistanceDist::Range([1.0, 1.0]), ..SweepSpec::default() };
+        let row = run_episode(&short_base(), &spec, 1, 3);
+        assert_eq!(row.outcome, EpisodeOutcome::Rejected);
+        assert!(row.error.contains("attackers.positions_m["), "{}", row.error);
+        assert!(row.inputs.is_some() && row.results.is_none());
+    }
+}
