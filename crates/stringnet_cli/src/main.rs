@@ -35,6 +35,10 @@ enum Command {
     Figures(commands::figures::Args),
     /// Dominance regions: where the defenders are guaranteed to gather in time (paper §V).
     Dominance(commands::dominance::Args),
+    /// A Monte Carlo sweep: many episodes with drawn starts, sharded and resumable.
+    Sweep(commands::sweep::Args),
+    /// Join the finished shards of one sweep into the table an unsharded sweep writes.
+    Merge(commands::merge::Args),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +53,8 @@ fn main() -> ExitCode {
         Command::Table(a) => commands::table::run(a),
         Command::Figures(a) => commands::figures::run(a),
         Command::Dominance(a) => commands::dominance::run(a),
+        Command::Sweep(a) => commands::sweep::run(a),
+        Command::Merge(a) => commands::merge::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

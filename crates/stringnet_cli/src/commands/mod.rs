@@ -3,6 +3,8 @@
 pub mod dominance;
 pub mod figures;
 pub mod formation;
+pub mod merge;
 pub mod min_defenders;
 pub mod run;
+pub mod sweep;
 pub mod table;

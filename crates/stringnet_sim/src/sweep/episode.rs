@@ -35,6 +35,16 @@ impl EpisodeOutcome {
         }
     }
 
+    /// The outcome written as `name` in `results.csv`.
+    pub fn from_name(name: &str) -> Option<EpisodeOutcome> {
+        use Outcome::*;
+        [Herded, NotAllEnclosed, Breached, Timeout, NonFinite]
+            .into_iter()
+            .map(EpisodeOutcome::Mission)
+            .chain([EpisodeOutcome::Rejected, EpisodeOutcome::Panicked])
+            .find(|o| o.as_str() == name)
+    }
+
     /// How bad the outcome is for `--keep` (larger is worse): a panic, then non-finite state, a
     /// breach, a timeout, an incomplete enclosure, a herd; rejected draws are never kept.
     pub fn severity(self) -> u8 {
