@@ -18,13 +18,21 @@ fn short_scenario(dir: &Path, t_max_s: f64) -> String {
         .replace("name = \"default\"", "name = \"short\"");
     assert!(text.contains(&format!("t_max_s = {t_max_s:?}")), "default.toml changed its t_max_s line");
     let path = dir.join("short.toml");
-    std::fs::write(&path, text).unwrap();
-    path.to_str().unwrap().to_owned()
+    std::fs::write(&path, text).expect("test setup");
+    path.to_str().expect("test setup").to_owned()
 }
 
 fn sweep(scenario: &str, out: &Path, extra: &[&str]) {
-    let mut args =
-        vec!["sweep", scenario, "--episodes", EPISODES, "--seed", "5", "--out", out.to_str().unwrap()];
+    let mut args = vec![
+        "sweep",
+        scenario,
+        "--episodes",
+        EPISODES,
+        "--seed",
+        "5",
+        "--out",
+        out.to_str().expect("test setup"),
+    ];
     args.extend_from_slice(extra);
     let o = stringnet(&args);
     assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
@@ -32,23 +40,27 @@ fn sweep(scenario: &str, out: &Path, extra: &[&str]) {
 
 /// `results.csv` without its wall-time columns.
 fn table_without_wall(dir: &Path) -> String {
-    let text = std::fs::read_to_string(dir.join("results.csv")).unwrap();
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let text = std::fs::read_to_string(dir.join("results.csv")).expect("test setup");
+    let header: Vec<&str> = text.lines().next().expect("test setup").split(',').collect();
     let wall: Vec<usize> =
         header.iter().enumerate().filter(|(_, c)| c.contains("wall")).map(|(i, _)| i).collect();
     assert_eq!(wall, vec![header.len() - 1], "the wall time is the last column and the only one");
-    text.lines().map(|l| l.rsplit_once(',').unwrap().0.to_owned() + "\n").collect()
+    text.lines().map(|l| l.rsplit_once(',').expect("test setup").0.to_owned() + "\n").collect()
 }
 
 fn assert_same_sweep(a: &Path, b: &Path) {
     assert_eq!(table_without_wall(a), table_without_wall(b), "{} vs {}", a.display(), b.display());
     for f in ["summary.json", "sweep.json", "scenario.toml", "sweep.toml"] {
-        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
+        assert_eq!(
+            std::fs::read(a.join(f)).expect("test setup"),
+            std::fs::read(b.join(f)).expect("test setup"),
+            "{f} differs"
+        );
     }
 }
 
 fn path_str(p: &Path) -> &str {
-    p.to_str().unwrap()
+    p.to_str().expect("test setup")
 }
 
 #[test]

@@ -178,11 +178,10 @@ pub fn run_episode(base: &ScenarioConfig, spec: &SweepSpec, sweep_seed: u64, epi
         wall_time_s: 0.0,
     };
     let drawn = catch_unwind(AssertUnwindSafe(|| -> Result<(Outcome, MissionResults), String> {
-        let (scenario, inputs) = episode_scenario(base, spec, sweep_seed, episode).map_err(|e| {
+        let (scenario, inputs) = episode_scenario(base, spec, sweep_seed, episode).inspect_err(|_| {
             if let Ok((_, inputs)) = draw_episode(base, spec, seed) {
                 row.inputs = Some(inputs);
             }
-            e
         })?;
         row.inputs = Some(inputs);
         let mut mission = Mission::new(scenario).map_err(|e| format!("scenario cannot be set up: {e}"))?;

@@ -248,10 +248,8 @@ impl SweepSpec {
             };
         }
 
-        if let Some(t) = r.table(&root, "swarm", &["spread_scale"])? {
-            if let Some(v) = t.get("spread_scale") {
-                spec.spread_scale = r.range("swarm.spread_scale", v, 0.0, false)?;
-            }
+        if let Some(v) = r.table(&root, "swarm", &["spread_scale"])?.and_then(|t| t.get("spread_scale")) {
+            spec.spread_scale = r.range("swarm.spread_scale", v, 0.0, false)?;
         }
 
         if let Some(t) = r.table(&root, "defenders", &["jitter_m", "count"])? {
@@ -280,22 +278,20 @@ impl SweepSpec {
             }
         }
 
-        if let Some(t) = r.table(&root, "attackers", &["models"])? {
-            if let Some(v) = t.get("models") {
-                let list = v
-                    .as_array()
-                    .filter(|a| !a.is_empty())
-                    .ok_or_else(|| r.err("attackers.models", "must be a non-empty list of model tables"))?;
-                for (i, m) in list.iter().enumerate() {
-                    let field = format!("attackers.models[{i}]");
-                    let model = AttackerModel::deserialize(m.clone())
-                        .map_err(|e| r.err(&field, e.message().replace('\n', " ")))?;
-                    model.check().map_err(|e| {
-                        let e = e.within(&field);
-                        r.err(&e.field, format!("{}: must be {}", e.value, e.allowed))
-                    })?;
-                    spec.attacker_models.push(model);
-                }
+        if let Some(v) = r.table(&root, "attackers", &["models"])?.and_then(|t| t.get("models")) {
+            let list = v
+                .as_array()
+                .filter(|a| !a.is_empty())
+                .ok_or_else(|| r.err("attackers.models", "must be a non-empty list of model tables"))?;
+            for (i, m) in list.iter().enumerate() {
+                let field = format!("attackers.models[{i}]");
+                let model = AttackerModel::deserialize(m.clone())
+                    .map_err(|e| r.err(&field, e.message().replace('\n', " ")))?;
+                model.check().map_err(|e| {
+                    let e = e.within(&field);
+                    r.err(&e.field, format!("{}: must be {}", e.value, e.allowed))
+                })?;
+                spec.attacker_models.push(model);
             }
         }
 

@@ -240,10 +240,9 @@ pub fn summarise<'a>(rows: impl IntoIterator<Item = &'a str>) -> Summary {
     for row in rows {
         let f = split_csv(row);
         let outcome = f.get(outcome_col).cloned().unwrap_or_default();
-        if outcome == herded_name {
-            if let Some(t) = f.get(end_col).and_then(|t| t.parse::<f64>().ok()) {
-                times.push(t);
-            }
+        if let Some(t) = f.get(end_col).and_then(|t| t.parse::<f64>().ok()).filter(|_| outcome == herded_name)
+        {
+            times.push(t);
         }
         *outcomes.entry(outcome).or_insert(0) += 1;
         episodes += 1;
