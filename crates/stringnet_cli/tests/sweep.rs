@@ -231,6 +231,15 @@ fn a_bad_sweep_file_is_exit_2_naming_the_field_and_writes_nothing() {
         "--shard",
     );
     assert_input_error(&["sweep", &scenario, "--episodes", "0", "--out", path_str(&out)], "--episodes");
+    // A hand-edited manifest with shard 0 is bad input, not a panic.
+    let forged = dir.join("forged");
+    std::fs::create_dir_all(&forged).unwrap();
+    std::fs::write(
+        forged.join("sweep.json"),
+        r#"{"format":"stringnet-sweep-1","scenario":"short","scenario_fnv":"0","sweep_fnv":"0","sweep_seed":5,"episodes":12,"shard_index":0,"shard_count":2}"#,
+    )
+    .unwrap();
+    assert_input_error(&["merge", path_str(&forged), "--out", path_str(&out)], "shard_index = 0");
 }
 
 #[test]

@@ -26,13 +26,16 @@ use std::time::Instant;
 use stringnet_sim::sweep::table::{csv_row, journal_line, parse_journal};
 use stringnet_sim::sweep::{Shard, SweepSpec, run_episode};
 
+/// The most episodes a sweep accepts (the pending list is held in memory).
+pub const MAX_EPISODES: u64 = 1_000_000_000;
+
 /// Arguments of `stringnet sweep`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// A bundled scenario's name or a TOML file's path.
     #[arg(default_value = "default")]
     pub scenario: String,
-    /// Number of episodes N of the whole sweep (all shards), ≥ 1.
+    /// Number of episodes N of the whole sweep (all shards), 1 ≤ N ≤ 10⁹.
     #[arg(long)]
     pub episodes: u64,
     /// Sweep file (TOML) declaring the distributions; default: random direction, 0.7–1.3 × distance.
@@ -63,8 +66,10 @@ pub struct Args {
 
 /// Runs (or resumes) the sweep and writes its outputs.
 pub fn run(args: &Args) -> Result<()> {
-    if args.episodes == 0 {
-        return Err(InputError("--episodes = 0: must be >= 1".into()).into());
+    if !(1..=MAX_EPISODES).contains(&args.episodes) {
+        return Err(
+            InputError(format!("--episodes = {}: must be in 1..={MAX_EPISODES}", args.episodes)).into()
+        );
     }
     if args.jobs == Some(0) {
         return Err(InputError("--jobs = 0: must be >= 1".into()).into());

@@ -124,8 +124,17 @@ pub fn read_manifest(dir: &Path) -> Result<Option<Manifest>> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
     };
-    let m = serde_json::from_str(&text)
+    let m: Manifest = serde_json::from_str(&text)
         .map_err(|e| InputError(format!("{}: not a sweep manifest: {e}", path.display())))?;
+    if !(1..=m.shard_count).contains(&m.shard_index) {
+        return Err(InputError(format!(
+            "{}: shard_index = {}: must be in 1..=shard_count = {}",
+            path.display(),
+            m.shard_index,
+            m.shard_count
+        ))
+        .into());
+    }
     Ok(Some(m))
 }
 
