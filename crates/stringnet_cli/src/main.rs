@@ -42,6 +42,10 @@ enum Command {
     Dominance(commands::dominance::Args),
     /// Rebuild a run folder's self-contained 3D replay page (replay.html).
     Replay(commands::replay::Args),
+    /// A Monte Carlo sweep: many episodes with drawn starts, sharded and resumable.
+    Sweep(commands::sweep::Args),
+    /// Join the finished shards of one sweep into the table an unsharded sweep writes.
+    Merge(commands::merge::Args),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +62,8 @@ fn main() -> ExitCode {
         Command::Figures(a) => commands::figures::run(a),
         Command::Dominance(a) => commands::dominance::run(a),
         Command::Replay(a) => commands::replay::run(a),
+        Command::Sweep(a) => commands::sweep::run(a),
+        Command::Merge(a) => commands::merge::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

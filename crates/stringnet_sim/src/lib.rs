@@ -10,6 +10,7 @@ pub mod phases;
 pub mod recorder;
 pub mod scenario;
 pub mod scenario_error;
+pub mod sweep;
 pub mod tracking;
 pub mod virtual_body;
 pub mod world;

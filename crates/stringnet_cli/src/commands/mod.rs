@@ -3,7 +3,9 @@
 pub mod dominance;
 pub mod figures;
 pub mod formation;
+pub mod merge;
 pub mod min_defenders;
 pub mod replay;
 pub mod run;
+pub mod sweep;
 pub mod table;
