@@ -8,6 +8,7 @@ pub mod net_contact;
 pub mod perception;
 pub mod phases;
 pub mod recorder;
+pub mod sampling;
 pub mod scenario;
 pub mod tracking;
 pub mod virtual_body;

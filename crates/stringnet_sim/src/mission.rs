@@ -220,6 +220,8 @@ pub struct Mission {
     dt: TimeStep,
     last_estimate: SwarmEstimate,
     last_centre: Option<CentreState>,
+    /// Learner hook (Python bindings): replaces the defence's commands when set.
+    defender_override: Option<Vec<Vec3>>,
     scratch: Scratch,
 }
 
@@ -325,6 +327,7 @@ impl Mission {
             dt: TimeStep::new(cfg.time.dt_s)?,
             last_estimate: estimate,
             last_centre: None,
+            defender_override: None,
             tracker,
             seek_translation,
             seek_attitude,
@@ -366,6 +369,18 @@ impl Mission {
                 world_from_body: h.world_from_body,
             },
         }
+    }
+
+    /// Learner hook (Python bindings, docs/paper_map.md "Python bindings (issue 13)"): while
+    /// `Some`, the defenders' inputs [m/s²; world] (by defender id; missing ids keep the defence's
+    /// command) replace the defence's in the control stage. The phases, nets and contacts run on.
+    pub fn set_defender_override(&mut self, commands_mps2: Option<Vec<Vec3>>) {
+        self.defender_override = commands_mps2;
+    }
+
+    /// Learner hook (Python bindings): replaces the attackers' policy from the next step on.
+    pub fn set_attacker_policy(&mut self, policy: Box<dyn AttackerPolicy>) {
+        self.policy = policy;
     }
 }
 
@@ -674,6 +689,11 @@ impl Mission {
             } else {
                 self.tracker.command(d.position_m, d.velocity_mps, r, avoid)
             };
+        }
+        if let Some(commands) = &self.defender_override {
+            for (u, c) in self.world.defender_inputs_mps2.iter_mut().zip(commands) {
+                *u = *c;
+            }
         }
     }
 

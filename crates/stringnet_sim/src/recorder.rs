@@ -4,6 +4,7 @@
 
 use crate::mission::{Event, Mission, Outcome, StepReport};
 use crate::phases::PhaseName;
+use crate::sampling::SampleSchedule;
 use crate::world::NetState;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -61,7 +62,7 @@ pub struct RunFiles {
 #[derive(Debug, Clone)]
 pub struct Recorder {
     trajectory: Option<String>,
-    sample_every_steps: u64,
+    schedule: SampleSchedule,
     events: Vec<Event>,
     nets: Vec<NetInterval>,
     phase_times: PhaseTimes,
@@ -71,11 +72,9 @@ impl Recorder {
     /// A recorder for `mission` (call before the first step); `trajectory` off keeps only the
     /// summary, the nets and the events (for benchmarks).
     pub fn new(mission: &Mission, trajectory: bool) -> Recorder {
-        let cfg = &mission.scenario.config.time;
-        let sample_every_steps = ((cfg.record_every_s / cfg.dt_s).round() as u64).max(1);
         let mut rec = Recorder {
             trajectory: trajectory.then(|| String::from(TRAJECTORY_HEADER)),
-            sample_every_steps,
+            schedule: SampleSchedule::new(&mission.scenario.config.time),
             events: Vec::new(),
             nets: vec![NetInterval {
                 t_from: 0.0,
@@ -125,7 +124,7 @@ impl Recorder {
         if let Some(last) = self.nets.last_mut() {
             last.t_to = mission.world.t_s;
         }
-        if mission.world.steps.is_multiple_of(self.sample_every_steps) || report.finished.is_some() {
+        if self.schedule.is_due(mission.world.steps, report.finished.is_some()) {
             self.sample(mission);
         }
     }
