@@ -8,7 +8,9 @@ use pyo3::types::PyDict;
 use stringnet_math::Vec3;
 use stringnet_math::formation::Formations;
 use stringnet_math::mesh::{NetTopology, max_edge_length, mean_edge_length};
-use stringnet_math::min_defenders::{RadiusRule, StartRule, TABLE_MAX_N, min_defenders as algorithm_1, sphere_radius_m};
+use stringnet_math::min_defenders::{
+    RadiusRule, StartRule, TABLE_MAX_N, min_defenders as algorithm_1, sphere_radius_m,
+};
 use stringnet_math::param::{ParamError, non_negative, positive};
 use stringnet_math::thomson;
 
@@ -52,7 +54,9 @@ pub fn formation<'py>(
         "hemisphere" => (&f.hemisphere_in_body, &f.open_net),
         "plane" => (&f.plane_in_body, &f.open_net),
         other => {
-            return Err(value_error(format!("shape = {other:?}: must be \"sphere\", \"hemisphere\" or \"plane\"")));
+            return Err(value_error(format!(
+                "shape = {other:?}: must be \"sphere\", \"hemisphere\" or \"plane\""
+            )));
         }
     };
     let no_edges = || value_error(format!("the {shape} net of {defenders} defenders has no edges"));
@@ -93,13 +97,19 @@ pub fn min_defenders<'py>(
     let rule = match radius_rule {
         "conservative" => RadiusRule::Conservative,
         "paper" => RadiusRule::Paper,
-        other => return Err(value_error(format!("radius_rule = {other:?}: must be \"conservative\" or \"paper\""))),
+        other => {
+            return Err(value_error(format!(
+                "radius_rule = {other:?}: must be \"conservative\" or \"paper\""
+            )));
+        }
     };
     let (start_rule, max_n) = match start {
         "four" => (StartRule::Four, *DEFENDERS_RANGE.end()),
         "fit" => (StartRule::MeanEdgeFit, *DEFENDERS_RANGE.end()),
         "table" => (StartRule::Table, TABLE_MAX_N),
-        other => return Err(value_error(format!("start = {other:?}: must be \"four\", \"fit\" or \"table\""))),
+        other => {
+            return Err(value_error(format!("start = {other:?}: must be \"four\", \"fit\" or \"table\"")));
+        }
     };
     let rho_sn = sphere_radius_m(rule, rho_ac, b_d, max_edge).map_err(param)?;
     let m = algorithm_1(max_edge, rho_sn, start_rule, max_n).map_err(value_error)?;

@@ -333,8 +333,10 @@ impl LearningWorld {
     pub fn observe(&self, out: &mut [f32]) {
         let w = &self.mission.world;
         let cfg = &self.template.config;
-        let defenders: Vec<(Vec3, Vec3)> = w.defenders.iter().map(|a| (a.position_m, a.velocity_mps)).collect();
-        let attackers: Vec<(Vec3, Vec3)> = w.attackers.iter().map(|a| (a.position_m, a.velocity_mps)).collect();
+        let defenders: Vec<(Vec3, Vec3)> =
+            w.defenders.iter().map(|a| (a.position_m, a.velocity_mps)).collect();
+        let attackers: Vec<(Vec3, Vec3)> =
+            w.attackers.iter().map(|a| (a.position_m, a.velocity_mps)).collect();
         let (own, other) = match self.settings.learner {
             Learner::Attackers => (&attackers, &defenders),
             Learner::Defenders => (&defenders, &attackers),

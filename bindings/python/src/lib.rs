@@ -122,7 +122,9 @@ struct Batch {
 
 impl Batch {
     fn lock(&self) -> PyResult<MutexGuard<'_, WorldBatch>> {
-        self.batch.lock().map_err(|_| PyRuntimeError::new_err("stringnet internal error: a batch step panicked earlier"))
+        self.batch
+            .lock()
+            .map_err(|_| PyRuntimeError::new_err("stringnet internal error: a batch step panicked earlier"))
     }
 }
 

@@ -98,7 +98,13 @@ pub fn write_observation(layout: &ObservationLayout, view: &SideView<'_>, out: &
 }
 
 /// Indices of `agents` within `radius_m` of `r` (not `skip`), nearest first (ties by index).
-fn nearest_agents(r: Vec3, agents: &[(Vec3, Vec3)], skip: Option<usize>, radius_m: f64, out: &mut Vec<(f64, usize)>) {
+fn nearest_agents(
+    r: Vec3,
+    agents: &[(Vec3, Vec3)],
+    skip: Option<usize>,
+    radius_m: f64,
+    out: &mut Vec<(f64, usize)>,
+) {
     out.clear();
     let r2 = radius_m * radius_m;
     out.extend(
@@ -116,45 +122,4 @@ fn put(dst: &mut [f32], v: Vec3) {
     dst[0] = v.x as f32;
     dst[1] = v.y as f32;
     dst[2] = v.z as f32;
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sensed_agents_are_nearest_first_within_range_and_padded() {
-        let layout = ObservationLayout { sensing_radius_m: 50.0, max_neighbours: 2, max_faces: 1 };
-        let own = [(Vec3::ZERO, Vec3::X), (Vec3::new(10.0, 0.0, 0.0), Vec3::ZERO)];
-        let other = [(Vec3::new(0.0, 40.0, 0.0), Vec3::ZERO), (Vec3::new(0.0, 0.0, 60.0), Vec3::ZERO)];
-        let corners = [
-            (Vec3::new(-5.0, -5.0, 20.0), Vec3::ZERO),
-            (Vec3::new(5.0, -5.0, 20.0), Vec3::ZERO),
-            (Vec3::new(0.0, 5.0, 20.0), Vec3::ZERO),
-        ];
-        let view = SideView {
-            own: &own,
-            other: &other,
-            net_corners_m: &corners,
-            net_faces: &[[0, 1, 2]],
-            protected_centre_m: Vec3::new(100.0, 0.0, 0.0),
-            safe_centre_m: Vec3::ZERO,
-        };
-        let dim = layout.dim();
-        assert_eq!(dim, 12 + 28 + 4);
-        let mut out = vec![f32::NAN; 2 * dim];
-        write_observation(&layout, &view, &mut out);
-        let a = &out[..dim];
-        assert_eq!(&a[3..6], &[1.0, 0.0, 0.0]);
-        assert_eq!(&a[6..9], &[100.0, 0.0, 0.0]);
-        // Own side: agent 1 at +10 m x, moving −1 m/s relative; second slot padded.
-        assert_eq!(&a[12..19], &[10.0, 0.0, 0.0, -1.0, 0.0, 0.0, 1.0]);
-        assert_eq!(&a[19..26], &[0.0; 7]);
-        // Other side: only the one within 50 m.
-        assert_eq!(&a[26..33], &[0.0, 40.0, 0.0, 0.0, -1.0, 0.0, 1.0]);
-        assert_eq!(&a[33..40], &[0.0; 7]);
-        // The face's closest point is straight above.
-        assert_eq!(&a[40..44], &[0.0, 0.0, 20.0, 1.0]);
-        assert!(out.iter().all(|x| x.is_finite()));
-    }
 }

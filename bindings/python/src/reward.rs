@@ -39,25 +39,8 @@ pub fn step_rewards(
     if attackers_learn {
         (0..n).map(|i| progress.get(i).copied().unwrap_or(0.0) + attackers_bonus).collect()
     } else {
-        let mean = if progress.is_empty() { 0.0 } else { progress.iter().sum::<f64>() / progress.len() as f64 };
+        let mean =
+            if progress.is_empty() { 0.0 } else { progress.iter().sum::<f64>() / progress.len() as f64 };
         vec![-mean - attackers_bonus; n]
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn attackers_gain_by_progress_and_breach_defenders_the_opposite() {
-        let close = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
-        let r = step_rewards(true, 2, &[300.0, 200.0], &[250.0, 210.0], Terminal::None);
-        assert!(close(&r, &[0.5, -0.1]), "{r:?}");
-        let r = step_rewards(true, 2, &[300.0, 200.0], &[300.0, 200.0], Terminal::AttackersWon);
-        assert!(close(&r, &[1.0, 1.0]), "{r:?}");
-        let d = step_rewards(false, 3, &[300.0, 200.0], &[250.0, 210.0], Terminal::DefendersWon);
-        assert!(close(&d, &[0.8; 3]), "{d:?}");
-        let d = step_rewards(false, 1, &[300.0], &[250.0], Terminal::AttackersWon);
-        assert!(close(&d, &[-1.5]), "{d:?}");
     }
 }

@@ -108,3 +108,45 @@ def test_bad_env_arguments_raise_value_error():
         venv.step(np.zeros((3, 6, 3)))
     with pytest.raises(ValueError, match="finite"):
         venv.step(np.full((2, 6, 3), np.nan))
+
+
+def test_attacker_reward_is_progress_toward_p_per_100_m():
+    env = HerdingParallelEnv("default", learner="attackers", steps_per_action=50)
+    obs, _ = env.reset(seed=0)
+    _, rewards, *_ = env.step({a: np.zeros(3) for a in env.agents})
+    assert all(r == 0.0 for r in rewards.values())  # at rest, no command: no progress
+    before = {a: np.linalg.norm(obs[a][6:9]) for a in env.agents}
+    obs, rewards, *_ = env.step({a: obs[a][6:9] for a in env.agents})
+    for a in env.agents:
+        progress_m = before[a] - np.linalg.norm(obs[a][6:9])
+        assert progress_m > 0.5
+        assert abs(rewards[a] - progress_m / 100.0) < 1e-4
+
+
+def test_defenders_share_one_team_reward():
+    env = HerdingParallelEnv("default", learner="defenders", steps_per_action=100)
+    env.reset(seed=0)
+    for _ in range(5):
+        _, rewards, *_ = env.step({a: np.zeros(3) for a in env.agents})
+    values = set(rewards.values())
+    assert len(values) == 1 and values.pop() < 0.0  # the attackers progress toward P
+
+
+def test_net_faces_appear_in_the_observation_once_a_net_is_attached():
+    env = HerdingParallelEnv("default", learner="attackers", steps_per_action=100, max_faces=4)
+    obs, _ = env.reset(seed=0)
+    face0 = 12 + 2 * 7 * 8
+    seen = False
+    for _ in range(120):
+        if not env.agents:
+            break
+        obs, *_ = env.step({a: obs[a][6:9] for a in env.agents})
+        o = obs["attacker_0"]
+        if o[face0 + 3] == 1.0:
+            seen = True
+            # The closest point of a face is no farther than the nearest sensed defender (a corner).
+            nearest_defender = np.linalg.norm(o[12 + 56 : 12 + 59])
+            if o[12 + 56 + 6] == 1.0:
+                assert np.linalg.norm(o[face0 : face0 + 3]) <= nearest_defender + 1e-3
+            break
+    assert seen
