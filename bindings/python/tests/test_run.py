@@ -51,8 +51,9 @@ def test_same_seed_gives_identical_arrays(default_run):
 
 
 def test_arrays_match_the_cli_trajectory(default_run, tmp_path):
-    exe = shutil.which("stringnet") or str(REPO / "target" / "release" / "stringnet")
-    if not Path(exe).exists():
+    built = [REPO / "target" / p / "stringnet" for p in ("release", "debug")]
+    exe = next((str(b) for b in built if b.exists()), shutil.which("stringnet"))
+    if exe is None:
         pytest.skip("the stringnet CLI binary is not built (cargo build --release -p stringnet_cli)")
     subprocess.run([exe, "run", "default", "--out", str(tmp_path)], check=True, capture_output=True)
     rows = (tmp_path / "trajectory.csv").read_text().splitlines()[1:]
@@ -69,7 +70,7 @@ def test_arrays_match_the_cli_trajectory(default_run, tmp_path):
 
 
 def test_a_dict_scenario_runs_like_its_file():
-    import tomllib
+    tomllib = pytest.importorskip("tomllib", reason="tomllib needs Python >= 3.11")
 
     cfg = tomllib.loads((REPO / "scenarios" / "default.toml").read_text())
     cfg["time"] = dict(cfg.get("time", {}), t_max_s=5.0)
@@ -80,7 +81,7 @@ def test_a_dict_scenario_runs_like_its_file():
 
 
 def test_bad_field_raises_scenario_error_naming_the_dotted_field():
-    import tomllib
+    tomllib = pytest.importorskip("tomllib", reason="tomllib needs Python >= 3.11")
 
     cfg = tomllib.loads((REPO / "scenarios" / "default.toml").read_text())
     cfg["attackers"]["max_accel_mps2"] = -1.0
