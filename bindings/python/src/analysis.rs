@@ -1,11 +1,14 @@
-//! `formation` and `min_defenders` as Python functions, mirroring the CLI's `stringnet formation`
-//! and `stringnet min-defenders` (same library calls, same argument checks, dicts of the same
-//! keys as their `--json` output).
+//! `formation`, `min_defenders` and `dominance` as Python functions, mirroring the CLI's
+//! `stringnet formation`, `stringnet min-defenders` and `stringnet dominance --paper` (same library
+//! calls, same argument checks, dicts of the same keys as their `--json` output).
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use stringnet_math::Vec3;
+use stringnet_math::dominance::{
+    DominanceParams, direction_angles_rad, estimated_boundaries, fibonacci_directions, true_boundaries,
+};
 use stringnet_math::formation::Formations;
 use stringnet_math::mesh::{NetTopology, max_edge_length, mean_edge_length};
 use stringnet_math::min_defenders::{
@@ -125,5 +128,48 @@ pub fn min_defenders<'py>(
     d.set_item("rho_ac_m", rho_ac)?;
     d.set_item("max_edge_m", max_edge)?;
     d.set_item("tracking_error_m", b_d)?;
+    Ok(d)
+}
+
+/// The dominance region `Dom` and its estimate `Dom_est` (paper §V) of a scenario, per direction of
+/// a Fibonacci sphere of `directions` points, with the paper's definition (no planner keep-out).
+/// `scenario` is the (kind, value) pair of the Python layer.
+#[pyfunction]
+#[pyo3(signature = (kind, value, directions=64, delta=8.0, tolerance_m=0.1))]
+pub fn dominance<'py>(
+    py: Python<'py>,
+    kind: &str,
+    value: &str,
+    directions: usize,
+    delta: f64,
+    tolerance_m: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    if !(1..=100_000).contains(&directions) {
+        return Err(value_error(format!("directions = {directions}: must be in 1..=100000")));
+    }
+    let scenario =
+        crate::bridge::load(&crate::source(kind, value)?, None).map_err(|e| crate::to_py_err(py, e))?;
+    let (defenders, slots, config) = crate::bridge::dominance_inputs(&scenario, delta, tolerance_m)
+        .map_err(|e| crate::to_py_err(py, e))?;
+    let params = DominanceParams::new(&config).map_err(param)?;
+    let dirs = fibonacci_directions(directions).map_err(param)?;
+    let (est, tru) = py
+        .detach(|| {
+            let est = estimated_boundaries(&dirs, &defenders, &params)?;
+            let tru = true_boundaries(&dirs, &defenders, &slots, &params)?;
+            Ok::<_, ParamError>((est, tru))
+        })
+        .map_err(param)?;
+    let (theta, phi): (Vec<f64>, Vec<f64>) = dirs.iter().map(|u| direction_angles_rad(*u)).unzip();
+    let d = PyDict::new(py);
+    d.set_item("scenario", &scenario.config.name)?;
+    d.set_item("n_defenders", defenders.len())?;
+    d.set_item("directions", dirs.iter().map(|u| u.to_array()).collect::<Vec<_>>())?;
+    d.set_item("theta_rad", theta)?;
+    d.set_item("phi_rad", phi)?;
+    d.set_item("r_est_m", est.iter().map(|e| e.boundary_m).collect::<Vec<_>>())?;
+    d.set_item("r_true_m", tru.iter().map(|t| t.boundary_m).collect::<Vec<_>>())?;
+    d.set_item("r_true_lower_m", tru.iter().map(|t| t.lower_bound_m).collect::<Vec<_>>())?;
+    d.set_item("certified", tru.iter().map(|t| t.certified).collect::<Vec<_>>())?;
     Ok(d)
 }

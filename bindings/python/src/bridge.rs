@@ -8,7 +8,9 @@ use crate::reward::{Terminal, step_rewards};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 use stringnet_math::Vec3;
+use stringnet_math::dominance::DominanceConfig;
 use stringnet_math::dynamics::saturate;
+use stringnet_math::formation::formations;
 use stringnet_sim::attackers::{AttackerPolicy, AttackerView};
 use stringnet_sim::mission::{Mission, Outcome, StepReport};
 use stringnet_sim::recorder::Recorder;
@@ -357,4 +359,39 @@ impl LearningWorld {
 fn attacker_gaps_m(m: &Mission, (centre_m, radius_m): (Vec3, f64), out: &mut Vec<f64>) {
     out.clear();
     out.extend(m.world.attackers.iter().map(|a| a.position_m.distance(centre_m) - radius_m));
+}
+
+/// The inputs of the dominance analysis from a scenario, as `stringnet dominance --paper` derives
+/// them: defenders relative to `P`, the simulation's plane slots, and the parameters (δ and the
+/// search tolerance given).
+pub fn dominance_inputs(
+    scenario: &Scenario,
+    delta: f64,
+    tolerance_m: f64,
+) -> Result<(Vec<Vec3>, Vec<Vec3>, DominanceConfig), BridgeError> {
+    let c = &scenario.config;
+    let p_centre = Vec3::from_array(c.protected_area.centre_m);
+    let defenders: Vec<Vec3> =
+        c.defenders.positions_m.iter().map(|p| Vec3::from_array(*p) - p_centre).collect();
+    let setup = |e: &dyn std::fmt::Display| BridgeError::Scenario {
+        message: format!("{}: formation of {} defenders: {e}", c.name, defenders.len()),
+        field: None,
+    };
+    let s = &c.stringnet;
+    let unit = formations(defenders.len(), scenario.rho_sn_m, 1.0).map_err(|e| setup(&e))?;
+    let k_pl = (s.max_edge_m - s.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
+    let f = unit.with_k_pl(k_pl).map_err(|e| setup(&e))?;
+    let config = DominanceConfig {
+        delta,
+        gathering_lead_s: c.gathering.lead_s,
+        swarm_radius_m: s.swarm_radius_m,
+        attacker_max_speed_mps: scenario.attacker_limits.max_speed_mps(),
+        defender_planning_accel_mps2: c.gathering.planning_margin * c.defenders.max_accel_mps2,
+        drag_coeff: c.drag_coeff,
+        protected_radius_m: c.protected_area.radius_m,
+        // The slots lie within k_pl ρ_sn; a hair more absorbs their rounding.
+        plane_radius_m: k_pl * scenario.rho_sn_m * (1.0 + 1e-12),
+        tolerance_m,
+    };
+    Ok((defenders, f.plane_in_body, config))
 }

@@ -31,7 +31,7 @@ fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     })
 }
 
-fn to_py_err(py: Python<'_>, e: BridgeError) -> PyErr {
+pub(crate) fn to_py_err(py: Python<'_>, e: BridgeError) -> PyErr {
     match e {
         BridgeError::Scenario { message, field } => {
             let err = ScenarioError::new_err(message);
@@ -44,7 +44,7 @@ fn to_py_err(py: Python<'_>, e: BridgeError) -> PyErr {
 }
 
 /// `kind` is `"name"` (bundled name or path) or `"json"` (a dict serialised by the Python layer).
-fn source(kind: &str, value: &str) -> PyResult<ScenarioSource> {
+pub(crate) fn source(kind: &str, value: &str) -> PyResult<ScenarioSource> {
     match kind {
         "name" => Ok(ScenarioSource::NameOrPath(value.to_owned())),
         "json" => {
@@ -270,6 +270,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::formation, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::min_defenders, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::dominance, m)?)?;
     m.add_class::<Batch>()?;
     Ok(())
 }

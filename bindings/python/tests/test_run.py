@@ -127,3 +127,16 @@ def test_formation_and_min_defenders_mirror_the_cli():
         stringnet.formation("cube", 20)
     with pytest.raises(ValueError, match="rho_ac_m"):
         stringnet.min_defenders(-1.0, 84.6)
+
+
+def test_dominance_estimate_lies_inside_the_region():
+    d = stringnet.dominance("default", directions=16)
+    assert d["directions"].shape == (16, 3) and d["r_est_m"].shape == (16,)
+    assert np.allclose(np.linalg.norm(d["directions"], axis=1), 1.0)
+    # Theorem 3: Dom_est ⊆ Dom, so the estimate's boundary is no closer to P than Dom's.
+    assert np.all(d["r_est_m"] >= d["r_true_lower_m"] - 1e-9)
+    assert np.all(d["r_true_m"] > 40.0)
+    with pytest.raises(ValueError, match="delta"):
+        stringnet.dominance("default", directions=4, delta=1.0)
+    with pytest.raises(ValueError, match="directions"):
+        stringnet.dominance("default", directions=0)

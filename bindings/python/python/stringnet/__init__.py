@@ -31,6 +31,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "bundled_scenarios",
+    "dominance",
     "formation",
     "min_defenders",
     "run",
@@ -133,6 +134,21 @@ def min_defenders(
     """``stringnet min-defenders``: Algorithm 1's minimum number of defenders for a swarm radius
     ``rho_ac_m`` and an edge limit ``max_edge_m`` (``start``: four, fit, table)."""
     return dict(_native.min_defenders(float(rho_ac_m), float(max_edge_m), float(tracking_error_m), start, radius_rule))
+
+
+def dominance(scenario: Scenario = "default", directions: int = 64, delta: float = 8.0,
+              tolerance_m: float = 0.1) -> Dict[str, Any]:
+    """``stringnet dominance --paper``: per direction of a Fibonacci sphere of ``directions``
+    points, the boundary of the dominance region ``Dom`` (``r_true_m``) and of its estimate
+    ``Dom_est`` (``r_est_m``), in metres from the centre of P (paper §V; no planner keep-out).
+    ``directions`` is a ``[K, 3]`` array of unit vectors; the radii are ``[K]`` arrays."""
+    kind, value = _source(scenario)
+    d = dict(_native.dominance(kind, value, _count("directions", directions), float(delta), float(tolerance_m)))
+    d["directions"] = np.asarray(d["directions"], dtype=np.float64).reshape(-1, 3)
+    for key in ("theta_rad", "phi_rad", "r_est_m", "r_true_m", "r_true_lower_m"):
+        d[key] = np.asarray(d[key], dtype=np.float64)
+    d["certified"] = np.asarray(d["certified"], dtype=bool)
+    return d
 
 
 def _count(name: str, value: Any) -> int:

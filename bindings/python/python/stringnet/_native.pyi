@@ -16,6 +16,10 @@ def min_defenders(
     radius_rule: str = "conservative",
 ) -> Dict[str, Any]: ...
 
+def dominance(
+    kind: str, value: str, directions: int = 64, delta: float = 8.0, tolerance_m: float = 0.1
+) -> Dict[str, Any]: ...
+
 class Batch:
     num_worlds: int
     n_learners: int
