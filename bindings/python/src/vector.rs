@@ -45,16 +45,12 @@ impl WorldBatch {
         self.worlds.first()
     }
 
-    fn seed_of(&self, k: usize) -> u64 {
-        let kk = self.worlds.len() as u64;
-        self.base_seed.wrapping_add(k as u64).wrapping_add(kk.wrapping_mul(self.episodes[k]))
-    }
-
     /// Resets every world; world k gets seed `seed + k`.
     pub fn reset(&mut self, seed: u64) -> Result<(), BridgeError> {
         self.base_seed = seed;
         self.episodes.fill(0);
-        let seeds: Vec<u64> = (0..self.worlds.len()).map(|k| self.seed_of(k)).collect();
+        let kk = self.worlds.len();
+        let seeds: Vec<u64> = (0..kk).map(|k| episode_seed(seed, k, kk, 0)).collect();
         self.worlds.par_iter_mut().zip(seeds).try_for_each(|(w, s)| w.reset(s))
     }
 
@@ -62,7 +58,7 @@ impl WorldBatch {
     pub fn step(&mut self, actions_mps2: &[Vec3]) -> Result<BatchStep, BridgeError> {
         let n = self.worlds.first().map_or(0, LearningWorld::n_learners);
         let auto_reset = self.auto_reset;
-        let kk = self.worlds.len() as u64;
+        let kk = self.worlds.len();
         let base = self.base_seed;
         let results: Vec<Result<ControlStep, BridgeError>> = self
             .worlds
@@ -76,8 +72,7 @@ impl WorldBatch {
                 let ended = step.terminated || step.truncated;
                 if ended && auto_reset {
                     *episode += 1;
-                    let seed = base.wrapping_add(k as u64).wrapping_add(kk.wrapping_mul(*episode));
-                    w.reset(seed)?;
+                    w.reset(episode_seed(base, k, kk, *episode))?;
                 }
                 Ok(step)
             })
@@ -95,4 +90,9 @@ impl WorldBatch {
     pub fn times_s(&self) -> Vec<f64> {
         self.worlds.iter().map(LearningWorld::t_s).collect()
     }
+}
+
+/// The seed of world `k` (of `kk`) in its episode number `episode`: `base + k + kk·episode`.
+fn episode_seed(base: u64, k: usize, kk: usize, episode: u64) -> u64 {
+    base.wrapping_add(k as u64).wrapping_add((kk as u64).wrapping_mul(episode))
 }
