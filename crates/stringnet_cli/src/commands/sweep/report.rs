@@ -10,8 +10,8 @@ use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 use stringnet_math::Vec3;
-use stringnet_math::dominance::{DominanceConfig, DominanceParams, estimated_boundaries, true_boundaries};
-use stringnet_sim::mission::Mission;
+use crate::commands::dominance::{Mode, region_inputs};
+use stringnet_math::dominance::{estimated_boundaries, true_boundaries};
 use stringnet_sim::scenario::ScenarioConfig;
 use stringnet_sim::sweep::table::{column, split_csv};
 
@@ -37,25 +37,9 @@ pub struct MapPoint {
 /// The map's points: every row with a drawn start, with the boundaries along its direction.
 pub fn success_map(base: &ScenarioConfig, rows: &[&str]) -> Result<Vec<MapPoint>> {
     let scenario = base.validate().map_err(|e| anyhow!("the sweep's scenario: {e}"))?;
-    let c = base;
-    let p = Vec3::from_array(c.protected_area.centre_m);
-    let defenders: Vec<Vec3> = c.defenders.positions_m.iter().map(|d| Vec3::from_array(*d) - p).collect();
-    let attacker_max_speed_mps = scenario.attacker_limits.max_speed_mps();
-    let mission =
-        Mission::new(scenario).map_err(|e| anyhow!("the sweep's scenario cannot be set up: {e}"))?;
-    let formations = &mission.derived.formations;
-    let params = DominanceParams::new(&DominanceConfig {
-        delta: 8.0,
-        gathering_lead_s: c.gathering.lead_s,
-        swarm_radius_m: c.stringnet.swarm_radius_m,
-        attacker_max_speed_mps,
-        defender_planning_accel_mps2: c.gathering.planning_margin * c.defenders.max_accel_mps2,
-        drag_coeff: c.drag_coeff,
-        protected_radius_m: c.protected_area.radius_m,
-        // As `stringnet dominance`: the slots lie within k_pl ρ_sn; a hair more absorbs rounding.
-        plane_radius_m: formations.k_pl * mission.scenario.rho_sn_m * (1.0 + 1e-12),
-        tolerance_m: 0.1,
-    })?;
+    // The region of the planner that the episodes run (its keep-out and margin), as
+    // `stringnet dominance` reports it by default.
+    let inputs = region_inputs(&scenario, Mode::Planner, 8.0, 0.1)?;
     let col = |name: &str| column(name).ok_or_else(|| anyhow!("results.csv has no column {name}"));
     let (outcome, theta, phi, dist) =
         (col("outcome")?, col("direction_theta_deg")?, col("direction_phi_deg")?, col("start_distance_m")?);
@@ -85,8 +69,8 @@ pub fn success_map(base: &ScenarioConfig, rows: &[&str]) -> Result<Vec<MapPoint>
             Vec3::new(t.sin() * ph.cos(), t.sin() * ph.sin(), t.cos())
         })
         .collect();
-    let est = estimated_boundaries(&dirs, &defenders, &params)?;
-    let tru = true_boundaries(&dirs, &defenders, &formations.plane_in_body, &params)?;
+    let est = estimated_boundaries(&dirs, &inputs.defenders_m, &inputs.params)?;
+    let tru = true_boundaries(&dirs, &inputs.defenders_m, &inputs.plane_slots_in_body, &inputs.params)?;
     for (q, (e, t)) in points.iter_mut().zip(est.iter().zip(&tru)) {
         q.dom_est_m = e.boundary_m;
         q.dom_m = t.boundary_m;
