@@ -294,7 +294,7 @@ impl Default for GatheringSettings {
 }
 
 /// The gathering plan.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GatheringPlan {
     /// Chosen distance along the expected path from `r_ac` [m].
     pub gamma_m: f64,

@@ -56,7 +56,7 @@ pub fn rest_to_rest_time_s(distance_m: f64, max_accel_mps2: f64, drag_coeff: f64
 }
 
 /// Where the bang–bang input of a rest-to-rest move flips from `+ū` to `−ū` (digest §6).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SwitchPoint {
     /// Time from the start, s: `atanh(v_sw / v̄) / λ0`.
     pub time_s: f64,
@@ -141,7 +141,7 @@ fn sech_squared(x: f64) -> f64 {
 /// The time-optimal rest-to-rest reference along a straight line of length `distance_m`:
 /// `+ū` from rest until the switch point, then `−ū` to rest at `T(d)`. Built for the input bound
 /// it is given: apply the planning margin (SPEC default 0.8 ū_d) before calling [`Self::new`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RestToRestProfile {
     distance_m: f64,
     max_accel_mps2: f64,

@@ -42,7 +42,7 @@ fn steps_per_phase(c: &mut Criterion) {
                 let mut total = Duration::ZERO;
                 for _ in 0..iters {
                     let mut m = Mission::new(default_scenario()).expect("mission");
-                    while m.world.phase.name() < phase {
+                    while m.phase_name() < phase {
                         m.step();
                     }
                     let start = Instant::now();

@@ -13,7 +13,7 @@ pub struct DefenderId(pub usize);
 pub struct AttackerId(pub usize);
 
 /// Kinematic state of one point agent.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct AgentState {
     /// Position [m; world].
     pub position_m: Vec3,

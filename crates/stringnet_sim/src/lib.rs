@@ -3,12 +3,15 @@
 
 pub mod agent;
 pub mod attackers;
+pub mod derived;
 pub mod mission;
 pub mod net_contact;
+pub mod outcome;
 pub mod perception;
 pub mod phases;
 pub mod recorder;
 pub mod scenario;
+pub mod team;
 pub mod tracking;
 pub mod virtual_body;
 pub mod world;

@@ -52,7 +52,7 @@ impl MeasurementNoise {
 }
 
 /// The defenders' sensing zone: a ball (validated radius `> 0`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SensingZone {
     centre_m: Vec3,
     radius_m: f64,
@@ -83,7 +83,7 @@ pub struct SensedAttacker {
 }
 
 /// The defenders' estimate of the swarm from the perceived attackers.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SwarmEstimate {
     /// Centre of mass `r_ac` [m; world].
     pub centre_m: Vec3,
@@ -96,7 +96,7 @@ pub struct SwarmEstimate {
 }
 
 /// The defenders' sensor: zone, optional noise, and its random stream.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Perception {
     zone: SensingZone,
     noise: Option<MeasurementNoise>,

@@ -3,7 +3,8 @@
 //! the caller's job. Same scenario and seed → identical bytes, except `wall_time_s`.
 
 use crate::mission::{Event, Mission, Outcome, StepReport};
-use crate::phases::PhaseName;
+use crate::phases;
+use crate::team::PhaseTimes;
 use crate::world::NetState;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -27,23 +28,6 @@ pub struct NetInterval {
     pub faces: Vec<[usize; 3]>,
 }
 
-/// Entry times [s] of each phase (`null` for a phase never entered).
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct PhaseTimes {
-    /// Gathering (0).
-    pub gathering: Option<f64>,
-    /// Seeking.
-    pub seeking: Option<f64>,
-    /// Enclosing.
-    pub enclosing: Option<f64>,
-    /// The closed net attached.
-    pub closed: Option<f64>,
-    /// Herding.
-    pub herding: Option<f64>,
-    /// The run ended.
-    pub done: Option<f64>,
-}
-
 /// The files of a finished run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunFiles {
@@ -64,7 +48,6 @@ pub struct Recorder {
     sample_every_steps: u64,
     events: Vec<Event>,
     nets: Vec<NetInterval>,
-    phase_times: PhaseTimes,
 }
 
 impl Recorder {
@@ -84,7 +67,6 @@ impl Recorder {
                 edges: Vec::new(),
                 faces: Vec::new(),
             }],
-            phase_times: PhaseTimes { gathering: Some(0.0), ..PhaseTimes::default() },
         };
         rec.sample(mission);
         rec
@@ -93,32 +75,21 @@ impl Recorder {
     /// Observes one step's result.
     pub fn observe(&mut self, mission: &Mission, report: &StepReport) {
         for e in &report.events {
-            match e {
-                Event::PhaseChanged { t_s: t, to, .. } => match to {
-                    PhaseName::Seeking => self.phase_times.seeking = Some(*t),
-                    PhaseName::Enclosing => self.phase_times.enclosing = Some(*t),
-                    PhaseName::Herding => self.phase_times.herding = Some(*t),
-                    PhaseName::Gathering | PhaseName::Done => {}
-                },
-                Event::NetAttached { t_s: t, state, .. } => {
-                    let t = *t;
-                    if *state == NetState::Closed {
-                        self.phase_times.closed = Some(t);
-                    }
-                    if let Some(last) = self.nets.last_mut() {
-                        last.t_to = t;
-                    }
-                    let topo = &mission.world.net.topology;
-                    self.nets.push(NetInterval {
-                        t_from: t,
-                        t_to: t,
-                        state: *state,
-                        edges: topo.edges.clone(),
-                        faces: topo.faces.clone(),
-                    });
+            if let Event::NetAttached { t_s: t, state, .. } = e
+                && let Some(team) = mission.world.teams.first()
+            {
+                let t = *t;
+                if let Some(last) = self.nets.last_mut() {
+                    last.t_to = t;
                 }
-                Event::Finished { .. } => self.phase_times.done = Some(mission.world.t_s),
-                _ => {}
+                let topo = &team.net.topology;
+                self.nets.push(NetInterval {
+                    t_from: t,
+                    t_to: t,
+                    state: *state,
+                    edges: topo.edges.clone(),
+                    faces: topo.faces.clone(),
+                });
             }
         }
         self.events.extend(report.events.iter().cloned());
@@ -133,7 +104,7 @@ impl Recorder {
     fn sample(&mut self, mission: &Mission) {
         let Some(csv) = self.trajectory.as_mut() else { return };
         let w = &mission.world;
-        let phase = w.phase.name().as_str();
+        let phase = mission.phase_name().as_str();
         let t = w.t_s;
         for (id, (a, u)) in w.attackers.iter().zip(&w.attacker_inputs_mps2).enumerate() {
             row(csv, t, phase, "attacker", id, a.position_m, a.velocity_mps, *u, None);
@@ -141,23 +112,26 @@ impl Recorder {
         for (id, (d, u)) in w.defenders.iter().zip(&w.defender_inputs_mps2).enumerate() {
             row(csv, t, phase, "defender", id, d.position_m, d.velocity_mps, *u, None);
         }
-        let c = mission.formation_centre();
-        row(
-            csv,
-            t,
-            phase,
-            "centre",
-            0,
-            c.position_m,
-            c.velocity_mps,
-            c.accel_cmd_mps2,
-            Some(c.world_from_body),
-        );
+        for team in &w.teams {
+            let c = phases::centre(team);
+            row(
+                csv,
+                t,
+                phase,
+                "centre",
+                team.id.0,
+                c.position_m,
+                c.velocity_mps,
+                c.accel_cmd_mps2,
+                Some(c.world_from_body),
+            );
+        }
     }
 
     /// The run's files. `wall_time_s` is the only value that differs between identical runs.
     pub fn finish(self, mission: &Mission, outcome: Outcome, wall_time_s: f64) -> RunFiles {
-        let summary = summary(mission, outcome, wall_time_s, &self.phase_times);
+        let phase_times = PhaseTimes::first_of(mission.world.teams.iter().map(|t| &t.phase_times));
+        let summary = summary(mission, outcome, wall_time_s, &phase_times);
         RunFiles {
             summary_json: to_json(&summary),
             trajectory_csv: self.trajectory.unwrap_or_else(|| String::from(TRAJECTORY_HEADER)),
@@ -224,7 +198,7 @@ struct Summary<'a> {
     max_attacker_input_mps2: f64,
     max_defender_speed_mps: f64,
     max_attacker_speed_mps: f64,
-    gathering: GatheringSummary,
+    gathering: Option<GatheringSummary>,
     steps: u64,
     sim_time_s: f64,
     wall_time_s: f64,
@@ -250,9 +224,9 @@ fn summary<'a>(
     let w = &mission.world;
     let m = &w.metrics;
     let s = &mission.scenario;
-    let plan = &mission.derived.plan;
+    let plan = mission.world.teams.first().map(|t| &t.plan);
     let mut flags = Vec::new();
-    if mission.derived.gathering_infeasible {
+    if w.gathering_infeasible {
         flags.push("gathering_infeasible");
     }
     Summary {
@@ -274,18 +248,22 @@ fn summary<'a>(
         min_defender_separation_m: m.min_defender_separation_m,
         net_contacts: m.net_contacts,
         edge_violations: m.edge_violations,
-        attackers_enclosed_at_closure: w.enclosed_at_closure.iter().filter(|e| **e).count(),
+        attackers_enclosed_at_closure: w
+            .teams
+            .iter()
+            .map(|t| t.enclosed_at_closure.iter().filter(|e| **e).count())
+            .sum(),
         max_defender_input_mps2: m.max_defender_input_mps2,
         max_attacker_input_mps2: m.max_attacker_input_mps2,
         max_defender_speed_mps: m.max_defender_speed_mps,
         max_attacker_speed_mps: m.max_attacker_speed_mps,
-        gathering: GatheringSummary {
+        gathering: plan.map(|plan| GatheringSummary {
             centre_m: plan.centre_m.to_array(),
             gamma_m: plan.gamma_m,
             latest_arrival_s: plan.latest_arrival_s,
             attackers_arrival_s: plan.attackers_arrival_s,
             lead_s: plan.lead_s,
-        },
+        }),
         steps: w.steps,
         sim_time_s: w.t_s,
         wall_time_s,

@@ -96,7 +96,7 @@ impl Reference {
 
 /// A time-optimal rest-to-rest reference along the straight segment `start_m → end_m`, starting
 /// at `start_time_s` (gathering legs).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StraightLineReference {
     start_m: Vec3,
     direction: Vec3,

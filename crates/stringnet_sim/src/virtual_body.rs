@@ -25,7 +25,7 @@ use stringnet_math::param::{ParamError, positive};
 use stringnet_math::{Quat, Vec3};
 
 /// State of the virtual formation body.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct VirtualBody {
     /// Centre position [m; world].
     pub position_m: Vec3,

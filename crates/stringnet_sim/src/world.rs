@@ -1,14 +1,17 @@
 //! The one world that holds every piece of mutable simulation state (rapier's `PhysicsWorld`
-//! habit): agents, the virtual formation body, the phase, the attached net and the run's metrics.
-//! Scratch buffers live in the mission's pipeline, not here; serialising a `World` is a snapshot.
+//! habit): agents and their inputs, the teams (each with its phase, net and Condition 1 flags),
+//! the clock, the sensor's random stream, the last swarm estimate and the run's metrics. Scratch
+//! buffers live in the mission's pipeline, not here; serialising a `World` is a snapshot.
 
 use crate::agent::AgentState;
-use crate::phases::Phase;
+use crate::perception::{Perception, SwarmEstimate};
+use crate::team::Team;
+use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::mesh::NetTopology;
 
 /// Which net, if any, the defenders have attached.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NetState {
     /// No net yet (gathering).
@@ -20,7 +23,7 @@ pub enum NetState {
 }
 
 /// The attached net: its state and topology by defender id.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AttachedNet {
     /// none, open or closed.
     pub state: NetState,
@@ -29,7 +32,7 @@ pub struct AttachedNet {
 }
 
 /// Running extremes and counters of a run (what `summary.json` reports).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Smallest distance [m] of any attacker from the centre of `P`, minus ρ_p (distance to `P`'s surface).
     pub min_attacker_distance_to_p_m: f64,
@@ -68,7 +71,7 @@ impl Default for Metrics {
 }
 
 /// All mutable state of a run.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct World {
     /// Simulated time [s].
     pub t_s: f64,
@@ -82,12 +85,14 @@ pub struct World {
     pub defender_inputs_mps2: Vec<Vec3>,
     /// Last commanded attacker inputs [m/s²; world].
     pub attacker_inputs_mps2: Vec<Vec3>,
-    /// The phase and its state (plan, virtual body, enclosing centre, herding agent).
-    pub phase: Phase,
-    /// The attached net.
-    pub net: AttachedNet,
-    /// Which attackers were inside the closed net when it closed (empty before closure).
-    pub enclosed_at_closure: Vec<bool>,
+    /// The teams, each with its phase, net and attackers (one team today).
+    pub teams: Vec<Team>,
+    /// The defenders' sensor (zone, noise and its random stream).
+    pub perception: Perception,
+    /// The defenders' last estimate of the swarm.
+    pub estimate: SwarmEstimate,
+    /// Whether no gathering centre gave the lead ΔT_g.
+    pub gathering_infeasible: bool,
     /// Running metrics.
     pub metrics: Metrics,
 }

@@ -78,7 +78,8 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
             }
         }
         let corners: Vec<Vec3> = w.defenders.iter().map(|d| d.position_m).collect();
-        for e in &w.net.topology.edges {
+        let (net, enclosed_at_closure) = (&w.teams[0].net, &w.teams[0].enclosed_at_closure);
+        for e in &net.topology.edges {
             let length = corners[e[0]].distance(corners[e[1]]);
             if length >= limit {
                 fail(format!("attached edge {e:?} is {length:.2} m ≥ R̄_sb"));
@@ -86,9 +87,9 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
         }
         // No attacker through an attached face over this step, in the face's moving frame
         // (skipped on the step a net attaches: the net did not exist at the step's start).
-        if w.net.state != NetState::None && w.net.state == prev_net_state {
+        if net.state != NetState::None && net.state == prev_net_state {
             for (i, a) in w.attackers.iter().enumerate() {
-                for f in &w.net.topology.faces {
+                for f in &net.topology.faces {
                     let tri0 = f.map(|l| prev_defenders[l]);
                     let tri1 = f.map(|l| corners[l]);
                     if point_crosses_moving_triangle(prev_attackers[i], a.position_m, tri0, tri1).is_some() {
@@ -97,10 +98,10 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
                 }
             }
         }
-        if w.net.state == NetState::Closed {
+        if net.state == NetState::Closed {
             for (i, a) in w.attackers.iter().enumerate() {
-                let enclosed = w.enclosed_at_closure.get(i).copied().unwrap_or(false);
-                if enclosed && !point_inside_closed_net(a.position_m, &corners, &w.net.topology.faces) {
+                let enclosed = enclosed_at_closure.get(i).copied().unwrap_or(false);
+                if enclosed && !point_inside_closed_net(a.position_m, &corners, &net.topology.faces) {
                     fail(format!("enclosed attacker {i} outside the closed net"));
                 }
             }
@@ -112,21 +113,21 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
         }
         prev_attackers = w.attackers.iter().map(|a| a.position_m).collect();
         prev_defenders = corners;
-        prev_net_state = w.net.state;
+        prev_net_state = net.state;
     });
     let s = Vec3::from_array(cfg.safe_area.centre_m);
     Checked {
         outcome,
         violations,
         contacts: mission.world.metrics.net_contacts,
-        enclosed_at_closure: mission.world.enclosed_at_closure.clone(),
+        enclosed_at_closure: mission.world.teams[0].enclosed_at_closure.clone(),
         in_safe_area_at_end: mission
             .world
             .attackers
             .iter()
             .map(|a| a.position_m.distance(s) < cfg.safe_area.radius_m)
             .collect(),
-        gathering_infeasible: mission.derived.gathering_infeasible,
+        gathering_infeasible: mission.world.gathering_infeasible,
     }
 }
 

@@ -66,8 +66,9 @@ impl SnapshotCollector {
             title,
             defenders_m: w.defenders.iter().map(|d| d.position_m).collect(),
             attackers_m: w.attackers.iter().map(|a| a.position_m).collect(),
-            edges: w.net.topology.edges.clone(),
-            faces: w.net.topology.faces.clone(),
+            // Every team's net, by defender id (several nets draw as one set of edges and faces).
+            edges: w.teams.iter().flat_map(|t| t.net.topology.edges.iter().copied()).collect(),
+            faces: w.teams.iter().flat_map(|t| t.net.topology.faces.iter().copied()).collect(),
             path_len: self.attacker_paths.first().map_or(0, Vec::len),
         });
     }

@@ -1,0 +1,145 @@
+//! What a mission derives once from its scenario: the simulation's `k_pl`, the three formations
+//! and their nets, the closing tolerance, the planning limits, the controllers' gains and the
+//! gathering problem. One place, used by `Mission::new`, the `dominance` command, the benchmarks
+//! and the tests, so that every consumer plans with the same numbers (`docs/paper_map.md`,
+//! "Derived quantities").
+
+use crate::mission::MissionError;
+use crate::phases::closing_tolerance_m;
+use crate::scenario::Scenario;
+use crate::tracking::{EnclosingPd, FiniteTimeTracker};
+use crate::virtual_body::{AttitudeGains, SeekTranslationGains};
+use stringnet_math::Vec3;
+use stringnet_math::avoidance::AvoidanceParams;
+use stringnet_math::dynamics::{AgentLimits, TimeStep};
+use stringnet_math::formation::{Formations, formations};
+use stringnet_math::gathering::{
+    GatheringError, GatheringPlan, GatheringProblem, GatheringSettings, plan_gathering,
+};
+
+/// Quantities derived once from the scenario (nothing here changes during a run).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Derived {
+    /// The three formations and their nets at ρ_sn (plane at the simulation `k_pl`) for the
+    /// team's net size.
+    pub formations: Formations,
+    /// The closing tolerance b_close [m] (paper §IV-3, `docs/paper_map.md`).
+    pub closing_tolerance_m: f64,
+    /// Longest sphere edge L_max [m].
+    pub longest_sphere_edge_m: f64,
+    /// The defenders' limits with the planning margin applied to ū_d (gathering references).
+    pub planning_limits: AgentLimits,
+    /// The finite-time tracker (gathering, seeking, herding).
+    pub tracker: FiniteTimeTracker,
+    /// The enclosing PD.
+    pub enclosing_pd: EnclosingPd,
+    /// Defender–defender avoidance.
+    pub avoidance: AvoidanceParams,
+    /// Seeking translation gains.
+    pub seek_translation: SeekTranslationGains,
+    /// Seeking attitude gains.
+    pub seek_attitude: AttitudeGains,
+    /// The integration step.
+    pub dt: TimeStep,
+    /// Centre of `P` [m; world].
+    pub protected_centre_m: Vec3,
+    /// Centre of `S` [m; world].
+    pub safe_centre_m: Vec3,
+}
+
+impl Derived {
+    /// Everything `Mission::new` derives from `scenario`.
+    pub fn from_scenario(scenario: &Scenario) -> Result<Derived, MissionError> {
+        let cfg = &scenario.config;
+        let unit = formations(scenario.n_defenders(), scenario.rho_sn_m, 1.0)?;
+        let k_pl =
+            (cfg.stringnet.max_edge_m - cfg.stringnet.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
+        let formations = unit.with_k_pl(k_pl)?;
+        let longest_sphere_edge_m = formations.sphere_max_edge_m();
+        let planning_limits = scenario.defender_limits.scaled_accel(cfg.gathering.planning_margin)?;
+        let k0 = FiniteTimeTracker::gain_rule_k0(
+            &scenario.defender_limits,
+            planning_limits.max_speed_mps(),
+            cfg.tracker.alpha2,
+        )?;
+        let tracker = FiniteTimeTracker::new(
+            cfg.tracker.alpha2,
+            k0,
+            cfg.tracker.position_saturation_mps2,
+            cfg.tracker.velocity_saturation_mps2,
+            &scenario.defender_limits,
+        )?;
+        let sk = &cfg.seeking;
+        let cap = sk.cap_fraction_of_attacker_accel * cfg.attackers.max_accel_mps2;
+        Ok(Derived {
+            closing_tolerance_m: closing_tolerance_m(
+                cfg.stringnet.tracking_error_m,
+                cfg.stringnet.max_edge_m,
+                longest_sphere_edge_m,
+            ),
+            longest_sphere_edge_m,
+            formations,
+            planning_limits,
+            tracker,
+            enclosing_pd: EnclosingPd::spec_default(&scenario.defender_limits)?,
+            avoidance: AvoidanceParams::defender_default(),
+            seek_translation: SeekTranslationGains::new(sk.position_gain, sk.velocity_gain, cap, cap)?,
+            seek_attitude: AttitudeGains::new(
+                sk.attitude_gain,
+                sk.attitude_damping,
+                sk.max_angular_accel_radps2,
+            )?,
+            dt: TimeStep::new(cfg.time.dt_s)?,
+            protected_centre_m: Vec3::from_array(cfg.protected_area.centre_m),
+            safe_centre_m: Vec3::from_array(cfg.safe_area.centre_m),
+        })
+    }
+
+    /// The gathering problem of paper §IV-1 for defenders at `defenders_m` (at rest) and a swarm
+    /// centred at `attackers_centre_m`, with this scenario's limits and plane.
+    pub fn gathering_problem<'a>(
+        &'a self,
+        scenario: &Scenario,
+        defenders_m: &'a [Vec3],
+        attackers_centre_m: Vec3,
+    ) -> GatheringProblem<'a> {
+        let cfg = &scenario.config;
+        GatheringProblem {
+            defenders_m,
+            plane_slots_in_body: &self.formations.plane_in_body,
+            attackers_centre_m,
+            protected_centre_m: self.protected_centre_m,
+            protected_radius_m: cfg.protected_area.radius_m,
+            attackers_radius_m: cfg.stringnet.swarm_radius_m,
+            attackers_max_speed_mps: scenario.attacker_limits.max_speed_mps(),
+            defenders_max_accel_mps2: cfg.defenders.max_accel_mps2,
+            drag_coeff: cfg.drag_coeff,
+            plane_radius_m: self.formations.k_pl * scenario.rho_sn_m,
+        }
+    }
+
+    /// The planner settings `run` uses (margin, lead ΔT_g, keep-out clearance from the scenario).
+    pub fn gathering_settings(scenario: &Scenario) -> GatheringSettings {
+        let g = &scenario.config.gathering;
+        GatheringSettings {
+            planning_margin: g.planning_margin,
+            lead_time_s: g.lead_s,
+            keep_out_clearance_m: g.keep_out_extra_m,
+            ..GatheringSettings::default()
+        }
+    }
+
+    /// The gathering plan for defenders at `defenders_m` and a swarm centred at
+    /// `attackers_centre_m` (what the mission plans when it first senses the swarm).
+    pub fn plan_gathering(
+        &self,
+        scenario: &Scenario,
+        defenders_m: &[Vec3],
+        attackers_centre_m: Vec3,
+    ) -> Result<GatheringPlan, GatheringError> {
+        plan_gathering(
+            &self.gathering_problem(scenario, defenders_m, attackers_centre_m),
+            &Self::gathering_settings(scenario),
+        )
+    }
+}

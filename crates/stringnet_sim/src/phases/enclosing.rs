@@ -1,0 +1,187 @@
+//! Phase 3, enclosing (paper §IV-3): the hemisphere centred at the swarm, attitude frozen. The
+//! centre is a ratchet (it never moves toward the apex side and `P`); when every member is within
+//! `b_close` of its hemisphere slot the slots morph to the sphere (azimuth scale ½ → 1 by a
+//! smoothstep), and the closed net attaches when every member is within `b_close` of its final
+//! sphere slot (`docs/paper_map.md`, "Enclosing").
+
+use super::herding::Herding;
+use super::{PhaseContext, SlotScratch, Transition};
+use crate::team::Team;
+use crate::tracking::Reference;
+use serde::{Deserialize, Serialize};
+use stringnet_math::{Quat, Vec3};
+
+/// Enclosing state: the frozen attitude and the ratchet centre.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Enclosing {
+    /// Attitude frozen at the end of seeking (`world_from_body`).
+    pub world_from_body: Quat,
+    /// The hemisphere / sphere centre [m; world].
+    pub centre_m: Vec3,
+    /// The slots' common velocity [m/s; world]: the swarm's, with the `−ẑ_body` component removed
+    /// while the ratchet clamps.
+    pub centre_velocity_mps: Vec3,
+    /// When the morph to the sphere began [s], if it has.
+    pub morph_start_s: Option<f64>,
+}
+
+impl Enclosing {
+    /// Starts the morph (`StartMorph`) once every member is within `b_close` of its hemisphere
+    /// slot; closes the net (`ToHerding`) once the morph is over and every member is within
+    /// `b_close` of its sphere slot.
+    pub fn guard(&self, team: &Team, ctx: &PhaseContext<'_>) -> Option<Transition> {
+        let b_close = ctx.derived.closing_tolerance_m;
+        let f = &ctx.derived.formations;
+        match self.morph_start_s {
+            None => {
+                self.all_within(team, ctx, b_close, &f.hemisphere_in_body).then_some(Transition::StartMorph)
+            }
+            Some(t0) => {
+                let morphed = ctx.t_s - t0 >= ctx.scenario.config.enclosing.morph_s;
+                (morphed && self.all_within(team, ctx, b_close, &f.sphere_in_body))
+                    .then_some(Transition::ToHerding)
+            }
+        }
+    }
+
+    /// Whether every member is within `tol_m` of its slot in `slots_in_body` (hemisphere or sphere).
+    fn all_within(&self, team: &Team, ctx: &PhaseContext<'_>, tol_m: f64, slots_in_body: &[Vec3]) -> bool {
+        team.members.iter().zip(&team.slot_of_member).all(|(&j, &l)| {
+            let goal = self.centre_m + self.world_from_body * slots_in_body[l];
+            ctx.defenders[j].position_m.distance(goal) <= tol_m
+        })
+    }
+
+    /// The ratchet centre follows the swarm estimate.
+    pub fn steer(&mut self, ctx: &PhaseContext<'_>) {
+        let z = self.world_from_body * Vec3::Z;
+        let (centre_m, clamped) = ratchet_centre(self.centre_m, ctx.estimate.centre_m, z);
+        self.centre_m = centre_m;
+        self.centre_velocity_mps = ratchet_velocity(ctx.estimate.velocity_mps, z, clamped);
+    }
+
+    /// Each member's slot on the (morphing) hemisphere around the centre.
+    pub fn write_references(
+        &self,
+        team: &Team,
+        ctx: &PhaseContext<'_>,
+        scratch: &mut SlotScratch,
+        refs: &mut [Reference],
+    ) {
+        let f = &ctx.derived.formations;
+        let morph_s = ctx.scenario.config.enclosing.morph_s;
+        let (s, ds_dt) = match self.morph_start_s {
+            None => (0.5, 0.0),
+            Some(t0) => {
+                let (x, dx) = smoothstep((ctx.t_s - t0) / morph_s);
+                (0.5 + 0.5 * x, 0.5 * dx / morph_s)
+            }
+        };
+        let (slots, behind) = (&mut scratch.slots_in_body, &mut scratch.slots_behind_in_body);
+        slots.resize(f.n, Vec3::ZERO);
+        f.write_slots_at_azimuth_scale(s, slots);
+        // d slot / d s by a backward difference (the map is smooth in s), only while the morph
+        // moves the slots: before and after it the slots are still in the body.
+        const DS: f64 = 1e-6;
+        let morphing = ds_dt > 0.0;
+        if morphing {
+            behind.resize(f.n, Vec3::ZERO);
+            f.write_slots_at_azimuth_scale(s - DS, behind);
+        }
+        for (&j, &l) in team.members.iter().zip(&team.slot_of_member) {
+            let morph_velocity_in_body =
+                if morphing { (slots[l] - behind[l]) / DS * ds_dt } else { Vec3::ZERO };
+            refs[j] = Reference {
+                position_m: self.centre_m + self.world_from_body * slots[l],
+                velocity_mps: self.centre_velocity_mps + self.world_from_body * morph_velocity_in_body,
+                accel_mps2: Vec3::ZERO,
+            };
+        }
+    }
+
+    /// The same state with the morph started at `t_s`.
+    pub fn with_morph_started(&self, t_s: f64) -> Enclosing {
+        Enclosing { morph_start_s: Some(t_s), ..self.clone() }
+    }
+
+    /// The herding agent, starting at the enclosing centre with its clamped velocity.
+    pub fn to_herding(&self, t_s: f64) -> Herding {
+        Herding {
+            world_from_body: self.world_from_body,
+            position_m: self.centre_m,
+            velocity_mps: self.centre_velocity_mps,
+            accel_cmd_mps2: Vec3::ZERO,
+            start_s: t_s,
+        }
+    }
+}
+
+/// The slots' common velocity in enclosing, consistent with the ratchet: while it clamps the
+/// centre moves only laterally (the swarm's axial component removed); otherwise it follows the
+/// swarm except toward `−ẑ_body`, where the ratchet would stop it the next step.
+pub(crate) fn ratchet_velocity(swarm_velocity_mps: Vec3, body_z: Vec3, clamped: bool) -> Vec3 {
+    let axial = swarm_velocity_mps.dot(body_z);
+    let kept = if clamped { 0.0 } else { axial.max(0.0) };
+    swarm_velocity_mps - (axial - kept) * body_z
+}
+
+/// The ratchet of paper §IV-3 (`docs/paper_map.md`, "Enclosing"): the enclosing centre follows the swarm centre laterally and along
+/// `+ẑ_body`, never along `−ẑ_body` (toward the apex side and `P`). Returns the new centre and
+/// whether the clamp is active.
+///
+/// ```
+/// use stringnet_sim::phases::ratchet_centre;
+/// use stringnet_math::Vec3;
+/// let z = Vec3::Z;
+/// // The swarm moves toward P (−z): only the lateral part is followed.
+/// let (c, clamped) = ratchet_centre(Vec3::ZERO, Vec3::new(3.0, 0.0, -2.0), z);
+/// assert_eq!(c, Vec3::new(3.0, 0.0, 0.0));
+/// assert!(clamped);
+/// ```
+pub fn ratchet_centre(centre_m: Vec3, swarm_centre_m: Vec3, body_z: Vec3) -> (Vec3, bool) {
+    let delta = swarm_centre_m - centre_m;
+    let axial = delta.dot(body_z);
+    if axial >= 0.0 { (swarm_centre_m, false) } else { (centre_m + delta - axial * body_z, true) }
+}
+
+/// The smoothstep `3x² − 2x³` on `[0, 1]` (clamped), and its derivative.
+pub fn smoothstep(x: f64) -> (f64, f64) {
+    let x = x.clamp(0.0, 1.0);
+    (x * x * (3.0 - 2.0 * x), 6.0 * x * (1.0 - x))
+}
+
+/// The closing tolerance of `docs/paper_map.md` ("Enclosing"): `b_close = min(b_d, (R̄_sb − L_max)/2)` where `L_max`
+/// is the longest sphere edge, so that closing edges stay below R̄_sb.
+pub fn closing_tolerance_m(tracking_error_m: f64, max_edge_m: f64, longest_sphere_edge_m: f64) -> f64 {
+    tracking_error_m.min(0.5 * (max_edge_m - longest_sphere_edge_m)).max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ratchet_follows_away_from_p_and_laterally() {
+        let z = Vec3::Z;
+        let (c, clamped) = ratchet_centre(Vec3::ZERO, Vec3::new(1.0, 2.0, 3.0), z);
+        assert_eq!(c, Vec3::new(1.0, 2.0, 3.0));
+        assert!(!clamped);
+        let (c, clamped) = ratchet_centre(Vec3::ZERO, Vec3::new(1.0, 2.0, -3.0), z);
+        assert_eq!(c, Vec3::new(1.0, 2.0, 0.0));
+        assert!(clamped);
+    }
+
+    #[test]
+    fn smoothstep_ends_and_slope() {
+        assert_eq!(smoothstep(-1.0), (0.0, 0.0));
+        assert_eq!(smoothstep(2.0), (1.0, 0.0));
+        assert_eq!(smoothstep(0.5), (0.5, 1.5));
+    }
+
+    #[test]
+    fn closing_tolerance_default_scenario() {
+        // docs/paper_map.md: L_max ≈ 79.8 m, R̄_sb = 84.6 m → b_close ≈ 2.4 m.
+        let b = closing_tolerance_m(10.0, 84.6, 79.8);
+        assert!((b - 2.4).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,89 @@
+//! Phase 4, herding (paper §IV-4): a virtual agent, starting at the enclosing centre with its
+//! clamped velocity, moves toward `S` and the members track the rigid sphere around it
+//! (`docs/paper_map.md`, "Herding").
+
+use super::{CentreState, PhaseContext};
+use crate::team::Team;
+use crate::tracking::Reference;
+use serde::{Deserialize, Serialize};
+use stringnet_math::dynamics::{TimeStep, rk4_step};
+use stringnet_math::{Quat, Vec3};
+
+/// Herding state: the virtual agent that carries the rigid sphere.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Herding {
+    /// Attitude frozen since enclosing.
+    pub world_from_body: Quat,
+    /// Virtual agent position [m; world].
+    pub position_m: Vec3,
+    /// Virtual agent velocity [m/s; world].
+    pub velocity_mps: Vec3,
+    /// Last commanded virtual agent input [m/s²; world].
+    pub accel_cmd_mps2: Vec3,
+    /// When herding began [s].
+    pub start_s: f64,
+}
+
+impl Herding {
+    /// The agent's input for this step.
+    pub fn steer(&mut self, ctx: &PhaseContext<'_>) {
+        let cfg = &ctx.scenario.config;
+        self.accel_cmd_mps2 = herding_accel(
+            self,
+            ctx.t_s,
+            ctx.derived.safe_centre_m,
+            ctx.scenario.rho_sn_m,
+            &cfg.herding,
+            cfg.attackers.max_accel_mps2,
+        );
+    }
+
+    /// Each member's sphere slot around the agent, moving with it.
+    pub fn write_references(&self, team: &Team, ctx: &PhaseContext<'_>, refs: &mut [Reference]) {
+        let cd = ctx.scenario.config.drag_coeff;
+        let sphere = &ctx.derived.formations.sphere_in_body;
+        let accel = self.accel_cmd_mps2 - cd * self.velocity_mps.length() * self.velocity_mps;
+        for (&j, &l) in team.members.iter().zip(&team.slot_of_member) {
+            refs[j] = Reference {
+                position_m: self.position_m + self.world_from_body * sphere[l],
+                velocity_mps: self.velocity_mps,
+                accel_mps2: accel,
+            };
+        }
+    }
+
+    /// The agent advances one step (RK4, input held).
+    pub fn integrate(&mut self, drag_coeff: f64, dt: TimeStep) {
+        (self.position_m, self.velocity_mps) =
+            rk4_step(self.position_m, self.velocity_mps, self.accel_cmd_mps2, drag_coeff, dt.dt_s());
+    }
+
+    /// The agent as the formation centre.
+    pub fn centre(&self) -> CentreState {
+        CentreState {
+            position_m: self.position_m,
+            velocity_mps: self.velocity_mps,
+            accel_cmd_mps2: self.accel_cmd_mps2,
+            world_from_body: self.world_from_body,
+        }
+    }
+}
+
+/// The herding virtual agent's input (paper §IV-4): `−k1 (r − r_s)`, plus `−k2 v` within
+/// `3 ρ_sn` of `r_s`, saturated at `cap · min(1, (t − t_h)/ramp)`.
+pub fn herding_accel(
+    agent: &Herding,
+    t_s: f64,
+    safe_centre_m: Vec3,
+    rho_sn_m: f64,
+    cfg: &crate::scenario::HerdingConfig,
+    attacker_max_accel_mps2: f64,
+) -> Vec3 {
+    let offset = agent.position_m - safe_centre_m;
+    let mut u = -cfg.position_gain * offset;
+    if offset.length() < 3.0 * rho_sn_m {
+        u -= cfg.velocity_gain * agent.velocity_mps;
+    }
+    let ramp = if cfg.ramp_s > 0.0 { ((t_s - agent.start_s) / cfg.ramp_s).clamp(0.0, 1.0) } else { 1.0 };
+    stringnet_math::dynamics::saturate(u, ramp * cfg.cap_fraction_of_attacker_accel * attacker_max_accel_mps2)
+}

@@ -1,0 +1,102 @@
+//! Phase 2, seeking (paper §IV-2, eqs. 8–9): the planar formation becomes a virtual rigid body,
+//! a damped double integrator with saturated feedback toward the future hemisphere apex
+//! `r_ac − ρ_sn ẑ_body` and a quaternion regulator pointing body z at the swarm. The end test is
+//! one-sided (`docs/paper_map.md`, "Seeking").
+
+use super::enclosing::{Enclosing, ratchet_centre, ratchet_velocity};
+use super::{CentreState, PhaseContext, Transition};
+use crate::team::Team;
+use crate::tracking::Reference;
+use crate::virtual_body::{VirtualBody, seek_attitude_accel, seek_translation_accel};
+use serde::{Deserialize, Serialize};
+use stringnet_math::Vec3;
+use stringnet_math::dynamics::{TimeStep, drag_accel};
+use stringnet_math::gathering::GatheringPlan;
+
+/// Seeking state: the virtual body and this step's command.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Seeking {
+    /// The plane as a virtual rigid body.
+    pub body: VirtualBody,
+    /// This step's translational command [m/s²; world].
+    pub translation_cmd_mps2: Vec3,
+    /// This step's angular acceleration command [rad/s²; body].
+    pub angular_cmd_body_radps2: Vec3,
+}
+
+impl Seeking {
+    /// The body at rest at the gathering centre with the plan's attitude.
+    pub fn from_plan(plan: &GatheringPlan) -> Seeking {
+        Seeking {
+            body: VirtualBody::at_rest(plan.centre_m, plan.world_from_body),
+            translation_cmd_mps2: Vec3::ZERO,
+            angular_cmd_body_radps2: Vec3::ZERO,
+        }
+    }
+
+    /// The one-sided end test: axial distance `ẑ_body·(r_ac − c) ≤ ρ_sn + ε1`, lateral offset
+    /// `≤ ε1`, attitude error `≤ ε2`.
+    pub fn guard(&self, ctx: &PhaseContext<'_>) -> Option<Transition> {
+        let (cfg, body, est) = (&ctx.scenario.config.seeking, &self.body, &ctx.estimate);
+        let z = body.body_z();
+        let rel = est.centre_m - body.position_m;
+        let axial = z.dot(rel);
+        let lateral = (rel - axial * z).length();
+        let done = axial <= ctx.scenario.rho_sn_m + cfg.end_distance_m
+            && lateral <= cfg.end_distance_m
+            && body.pointing_error_rad(est.centre_m).to_degrees() <= cfg.end_angle_deg;
+        done.then_some(Transition::ToEnclosing)
+    }
+
+    /// The body's command toward the future apex; the slots' feedforward is this step's motion of
+    /// the body, not the last step's.
+    pub fn steer(&mut self, ctx: &PhaseContext<'_>) {
+        let (d, est, cd) = (ctx.derived, &ctx.estimate, ctx.scenario.config.drag_coeff);
+        let body = &mut self.body;
+        let target = est.centre_m - ctx.scenario.rho_sn_m * body.body_z();
+        let trans = seek_translation_accel(body, target, est.velocity_mps, &d.seek_translation, cd);
+        let rot = seek_attitude_accel(body, est.centre_m, &d.seek_attitude);
+        self.translation_cmd_mps2 = trans;
+        self.angular_cmd_body_radps2 = rot;
+        body.accel_mps2 = trans + drag_accel(body.velocity_mps, cd);
+        body.angular_accel_body_radps2 = rot;
+    }
+
+    /// Each member's plane slot carried by the body, with the R(q) velocity and acceleration terms.
+    pub fn write_references(&self, team: &Team, ctx: &PhaseContext<'_>, refs: &mut [Reference]) {
+        let plane = &ctx.derived.formations.plane_in_body;
+        for (&j, &l) in team.members.iter().zip(&team.slot_of_member) {
+            refs[j] = self.body.slot_kinematics(plane[l]);
+        }
+    }
+
+    /// The body advances one step under this step's command.
+    pub fn integrate(&mut self, drag_coeff: f64, dt: TimeStep) {
+        self.body.step(self.translation_cmd_mps2, self.angular_cmd_body_radps2, drag_coeff, dt);
+    }
+
+    /// The hemisphere's apex starts where the plane's centre is; the ratchet does the rest.
+    pub fn to_enclosing(&self, ctx: &PhaseContext<'_>) -> Enclosing {
+        let body = &self.body;
+        let z = body.body_z();
+        let est = &ctx.estimate;
+        let (centre_m, clamped) =
+            ratchet_centre(body.position_m + ctx.scenario.rho_sn_m * z, est.centre_m, z);
+        Enclosing {
+            world_from_body: body.world_from_body,
+            centre_m,
+            centre_velocity_mps: ratchet_velocity(est.velocity_mps, z, clamped),
+            morph_start_s: None,
+        }
+    }
+
+    /// The body as the formation centre.
+    pub fn centre(&self) -> CentreState {
+        CentreState {
+            position_m: self.body.position_m,
+            velocity_mps: self.body.velocity_mps,
+            accel_cmd_mps2: self.translation_cmd_mps2,
+            world_from_body: self.body.world_from_body,
+        }
+    }
+}

@@ -1,0 +1,149 @@
+//! A team: the defenders that form one StringNet, run the four phases together and enclose a
+//! group of attackers (one team today; the structure carries several, each with its own phase,
+//! net and attackers, and the reserves it keeps — `docs/paper_map.md`, "Teams").
+
+use crate::agent::AgentState;
+use crate::mission::Event;
+use crate::phases::{CentreState, Phase, PhaseName};
+use crate::world::{AttachedNet, NetState};
+use serde::{Deserialize, Serialize};
+use stringnet_math::Vec3;
+use stringnet_math::formation::Formations;
+use stringnet_math::gathering::GatheringPlan;
+use stringnet_math::geometry::point_inside_closed_net;
+use stringnet_math::mesh::NetTopology;
+
+/// A team's id (its index in `World::teams`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct TeamId(pub usize);
+
+/// Entry times [s] of each phase (`null` for a phase never entered).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct PhaseTimes {
+    /// Gathering (0).
+    pub gathering: Option<f64>,
+    /// Seeking.
+    pub seeking: Option<f64>,
+    /// Enclosing.
+    pub enclosing: Option<f64>,
+    /// The closed net attached.
+    pub closed: Option<f64>,
+    /// Herding.
+    pub herding: Option<f64>,
+    /// The run ended.
+    pub done: Option<f64>,
+}
+
+impl PhaseTimes {
+    /// Records the first entry into `phase` at `t_s` (a later entry keeps the first).
+    pub fn enter(&mut self, phase: PhaseName, t_s: f64) {
+        let slot = match phase {
+            PhaseName::Gathering => &mut self.gathering,
+            PhaseName::Seeking => &mut self.seeking,
+            PhaseName::Enclosing => &mut self.enclosing,
+            PhaseName::Herding => &mut self.herding,
+            PhaseName::Done => &mut self.done,
+        };
+        slot.get_or_insert(t_s);
+    }
+
+    /// The earliest entry of each phase over `times` (what `summary.json` reports at the top).
+    pub fn first_of<'a>(times: impl IntoIterator<Item = &'a PhaseTimes>) -> PhaseTimes {
+        let min = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(x), Some(y)) => Some(x.min(y)),
+            (x, None) => x,
+            (None, y) => y,
+        };
+        times.into_iter().fold(PhaseTimes::default(), |acc, t| PhaseTimes {
+            gathering: min(acc.gathering, t.gathering),
+            seeking: min(acc.seeking, t.seeking),
+            enclosing: min(acc.enclosing, t.enclosing),
+            closed: min(acc.closed, t.closed),
+            herding: min(acc.herding, t.herding),
+            done: min(acc.done, t.done),
+        })
+    }
+}
+
+/// One team of defenders and its net.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Team {
+    /// The team's id.
+    pub id: TeamId,
+    /// Defender ids of the net's members; member `k` holds slot `slot_of_member[k]`.
+    pub members: Vec<usize>,
+    /// Slot index of each member (the gathering assignment, kept through every phase).
+    pub slot_of_member: Vec<usize>,
+    /// Defender ids kept in reserve (not in the net; they hold their start).
+    pub reserves: Vec<usize>,
+    /// The gathering plan (by member).
+    pub plan: GatheringPlan,
+    /// The phase and its state.
+    pub phase: Phase,
+    /// The attached net (by defender id).
+    pub net: AttachedNet,
+    /// When the team entered each phase.
+    pub phase_times: PhaseTimes,
+    /// Which attackers (by attacker id) were inside the closed net when it closed (empty before).
+    pub enclosed_at_closure: Vec<bool>,
+    /// Condition 1 per attached edge: whether the edge was at least R̄_sb long after the last step.
+    pub edge_violating: Vec<bool>,
+    /// The centre when the run ended (for the last `trajectory.csv` rows).
+    pub last_centre: Option<CentreState>,
+}
+
+impl Team {
+    /// Attaches the formation's open or closed net: the topology is by slot, the net joins the
+    /// members that hold those slots.
+    pub fn attach_net(
+        &mut self,
+        state: NetState,
+        formations: &Formations,
+        t_s: f64,
+        events: &mut Vec<Event>,
+    ) {
+        let by_slot = if state == NetState::Closed { &formations.closed_net } else { &formations.open_net };
+        let mut defender_of_slot = vec![0; self.slot_of_member.len()];
+        for (&j, &l) in self.members.iter().zip(&self.slot_of_member) {
+            defender_of_slot[l] = j;
+        }
+        let topology = NetTopology {
+            edges: by_slot
+                .edges
+                .iter()
+                .map(|e| sorted2(defender_of_slot[e[0]], defender_of_slot[e[1]]))
+                .collect(),
+            faces: by_slot.faces.iter().map(|t| t.map(|l| defender_of_slot[l])).collect(),
+        };
+        events.push(Event::NetAttached {
+            t_s,
+            state,
+            edges: topology.edges.len(),
+            faces: topology.faces.len(),
+        });
+        self.net = AttachedNet { state, topology };
+    }
+
+    /// Which attackers the closed net holds at closure; an attacker outside is an event.
+    pub fn record_enclosure(
+        &mut self,
+        defenders: &[AgentState],
+        attackers: &[AgentState],
+        t_s: f64,
+        events: &mut Vec<Event>,
+    ) {
+        let corners: Vec<Vec3> = defenders.iter().map(|d| d.position_m).collect();
+        let faces = &self.net.topology.faces;
+        self.enclosed_at_closure =
+            attackers.iter().map(|a| point_inside_closed_net(a.position_m, &corners, faces)).collect();
+        for (i, inside) in self.enclosed_at_closure.iter().enumerate() {
+            if !inside {
+                events.push(Event::NotEnclosedAtClosure { t_s, attacker: i });
+            }
+        }
+    }
+}
+
+fn sorted2(a: usize, b: usize) -> [usize; 2] {
+    if a < b { [a, b] } else { [b, a] }
+}
