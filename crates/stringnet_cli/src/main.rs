@@ -35,6 +35,8 @@ enum Command {
     Figures(commands::figures::Args),
     /// Dominance regions: where the defenders are guaranteed to gather in time (paper §V).
     Dominance(commands::dominance::Args),
+    /// Continue a run from the checkpoint.json that `run --checkpoint-at` wrote.
+    Resume(commands::resume::Args),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +51,7 @@ fn main() -> ExitCode {
         Command::Table(a) => commands::table::run(a),
         Command::Figures(a) => commands::figures::run(a),
         Command::Dominance(a) => commands::dominance::run(a),
+        Command::Resume(a) => commands::resume::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -31,7 +31,12 @@ fn run_writes_every_output_and_is_deterministic() {
     assert_eq!(summary["n_defenders"], 12);
     for key in [
         "phase_times",
-        "min_attacker_distance_to_p_m",
+        "min_attacker_gap_to_p_m",
+        "attackers",
+        "teams",
+        "net_contact_steps",
+        "warnings",
+        "edge_violations",
         "max_attached_edge_m",
         "max_edge_limit_m",
         "rho_sn_m",

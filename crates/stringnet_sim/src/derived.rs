@@ -20,6 +20,8 @@ use stringnet_math::gathering::{
 /// Quantities derived once from the scenario (nothing here changes during a run).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Derived {
+    /// How many defenders form the net (the rest are reserves; `docs/paper_map.md`, "Teams").
+    pub team_size: usize,
     /// The three formations and their nets at ρ_sn (plane at the simulation `k_pl`) for the
     /// team's net size.
     pub formations: Formations,
@@ -51,7 +53,8 @@ impl Derived {
     /// Everything `Mission::new` derives from `scenario`.
     pub fn from_scenario(scenario: &Scenario) -> Result<Derived, MissionError> {
         let cfg = &scenario.config;
-        let unit = formations(scenario.n_defenders(), scenario.rho_sn_m, 1.0)?;
+        let team_size = scenario.n_defenders();
+        let unit = formations(team_size, scenario.rho_sn_m, 1.0)?;
         let k_pl =
             (cfg.stringnet.max_edge_m - cfg.stringnet.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
         let formations = unit.with_k_pl(k_pl)?;
@@ -72,6 +75,7 @@ impl Derived {
         let sk = &cfg.seeking;
         let cap = sk.cap_fraction_of_attacker_accel * cfg.attackers.max_accel_mps2;
         Ok(Derived {
+            team_size,
             closing_tolerance_m: closing_tolerance_m(
                 cfg.stringnet.tracking_error_m,
                 cfg.stringnet.max_edge_m,

@@ -3,6 +3,7 @@
 
 pub mod agent;
 pub mod attackers;
+pub mod checkpoint;
 pub mod derived;
 pub mod mission;
 pub mod net_contact;

@@ -10,7 +10,8 @@ use crate::agent::AgentState;
 use crate::attackers::{AttackerPolicy, AttackerView};
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
-use crate::perception::{Perception, SensedAttacker, SensingZone, swarm_estimate};
+use crate::perception::{Perception, SensedAttacker, SensingZone, SwarmEstimate, swarm_estimate};
+use crate::phases::stall::StallMonitor;
 use crate::phases::{self, Gathering, Phase, PhaseContext, PhaseName, SlotScratch};
 use crate::scenario::Scenario;
 use crate::team::{PhaseTimes, Team, TeamId};
@@ -24,15 +25,18 @@ use stringnet_math::mesh::NetTopology;
 use stringnet_math::param::ParamError;
 
 pub use crate::outcome::Outcome;
+use crate::outcome::{self, AttackerFate};
 
 /// Something that happened during a step.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Event {
     /// A phase began.
     PhaseChanged {
         /// Time [s].
         t_s: f64,
+        /// The team.
+        team: TeamId,
         /// The phase that ended.
         from: PhaseName,
         /// The phase that began.
@@ -42,6 +46,8 @@ pub enum Event {
     NetAttached {
         /// Time [s].
         t_s: f64,
+        /// The team.
+        team: TeamId,
         /// `open` or `closed`.
         state: NetState,
         /// Edges in the attached net.
@@ -53,11 +59,15 @@ pub enum Event {
     MorphStarted {
         /// Time [s].
         t_s: f64,
+        /// The team.
+        team: TeamId,
     },
     /// An attacker came into contact with the attached net (start of a contact episode).
     Contact {
         /// Time [s].
         t_s: f64,
+        /// The team whose net it touched.
+        team: TeamId,
         /// Attacker id.
         attacker: usize,
         /// Face index in the attached net.
@@ -67,6 +77,8 @@ pub enum Event {
     EdgeViolation {
         /// Time [s].
         t_s: f64,
+        /// The team whose net it is.
+        team: TeamId,
         /// The edge by defender ids.
         edge: [usize; 2],
         /// Its length [m].
@@ -76,6 +88,8 @@ pub enum Event {
     NotEnclosedAtClosure {
         /// Time [s].
         t_s: f64,
+        /// The team whose net closed.
+        team: TeamId,
         /// Attacker id.
         attacker: usize,
     },
@@ -116,9 +130,9 @@ pub enum MissionError {
     /// The gathering could not be planned.
     #[error(transparent)]
     Gathering(#[from] GatheringError),
-    /// No attacker is inside the defenders' sensing zone at the start.
-    #[error("no attacker is inside the defenders' sensing zone (defenders.sensing_radius_m) at t = 0")]
-    NothingSensed,
+    /// A checkpoint does not fit its scenario.
+    #[error("checkpoint does not fit its scenario: {0}")]
+    Checkpoint(String),
 }
 
 /// Buffers reused every step (rebuildable at any time; not part of the state).
@@ -168,23 +182,24 @@ impl Mission {
         let positions: Vec<Vec3> = attackers.iter().map(|a| a.position_m).collect();
         let velocities: Vec<Vec3> = attackers.iter().map(|a| a.velocity_mps).collect();
         perception.sense(&positions, &velocities, &mut scratch.sensed);
-        let estimate = swarm_estimate(&scratch.sensed).ok_or(MissionError::NothingSensed)?;
-        let defender_positions: Vec<Vec3> = defenders.iter().map(|d| d.position_m).collect();
-        let plan = derived.plan_gathering(&scenario, &defender_positions, estimate.centre_m)?;
-        let gathering = Gathering::new(&defender_positions, &plan, &derived.planning_limits, 0.0)?;
+        // A swarm outside the sensing zone is not an error: the team holds until it senses it.
+        let estimate = swarm_estimate(&scratch.sensed);
+        let n_team = derived.team_size;
         let team = Team {
             id: TeamId(0),
-            members: (0..defenders.len()).collect(),
-            slot_of_member: plan.slot_of_defender.clone(),
-            reserves: Vec::new(),
-            plan,
-            phase: Phase::Gathering(gathering),
+            members: (0..n_team).collect(),
+            slot_of_member: (0..n_team).collect(),
+            reserves: (n_team..defenders.len()).collect(),
+            plan: None,
+            stall: StallMonitor::new(0.0),
+            phase: Phase::Gathering(Gathering::holding()),
             net: AttachedNet { state: NetState::None, topology: NetTopology::default() },
             phase_times: PhaseTimes { gathering: Some(0.0), ..PhaseTimes::default() },
-            enclosed_at_closure: Vec::new(),
+            enclosed: Vec::new(),
             edge_violating: Vec::new(),
             last_centre: None,
         };
+        let attackers_n = attackers.len();
         let world = World {
             t_s: 0.0,
             steps: 0,
@@ -192,20 +207,97 @@ impl Mission {
             attacker_inputs_mps2: vec![Vec3::ZERO; attackers.len()],
             defenders,
             attackers,
-            gathering_infeasible: !team.plan.feasible,
+            gathering_infeasible: false,
             teams: vec![team],
+            fates: (0..attackers_n).map(AttackerFate::free).collect(),
             perception,
-            estimate,
+            swarm_sensed: estimate.is_some(),
+            estimate: estimate.unwrap_or(SwarmEstimate {
+                centre_m: derived.protected_centre_m,
+                velocity_mps: Vec3::ZERO,
+                spread_m: 0.0,
+                count: 0,
+            }),
             metrics: Metrics::default(),
         };
+        let mut mission = Mission::with_world(scenario, derived, world)?;
+        mission.scratch = scratch;
+        mission.plan_teams_if_sensed()?;
+        Ok(mission)
+    }
+
+    /// Plans the gathering of every team that has no plan yet, once the swarm is sensed (at t = 0
+    /// or later): the members fly from where they hold, at rest.
+    fn plan_teams_if_sensed(&mut self) -> Result<(), MissionError> {
+        if !self.world.swarm_sensed {
+            return Ok(());
+        }
+        let (scenario, derived, w) = (&self.scenario, &self.derived, &mut self.world);
+        for team in w.teams.iter_mut().filter(|t| t.plan.is_none()) {
+            let starts: Vec<Vec3> = team.members.iter().map(|&j| w.defenders[j].position_m).collect();
+            let plan = derived.plan_gathering(scenario, &starts, w.estimate.centre_m)?;
+            team.phase = Phase::Gathering(Gathering::new(&starts, &plan, &derived.planning_limits, w.t_s)?);
+            team.slot_of_member = plan.slot_of_defender.clone();
+            team.stall = StallMonitor::new(w.t_s);
+            w.gathering_infeasible |= !plan.feasible;
+            team.plan = Some(plan);
+        }
+        Ok(())
+    }
+
+    /// The pipeline around `world`: the derived quantities, the attacker policy (built from the
+    /// scenario's start positions) and one contact resolver per team.
+    pub(crate) fn with_world(
+        scenario: Scenario,
+        derived: Derived,
+        world: World,
+    ) -> Result<Mission, MissionError> {
+        let starts: Vec<Vec3> =
+            scenario.config.attackers.positions_m.iter().map(|p| Vec3::from_array(*p)).collect();
+        let (n_d, n_a) = (scenario.n_defenders(), scenario.n_attackers());
+        let sizes_fit = world.defenders.len() == n_d
+            && world.attackers.len() == n_a
+            && world.fates.len() == n_a
+            && world.defender_inputs_mps2.len() == n_d
+            && world.attacker_inputs_mps2.len() == n_a
+            && world.teams.iter().all(|t| t.members.iter().chain(&t.reserves).all(|&j| j < n_d));
+        if !sizes_fit {
+            return Err(MissionError::Checkpoint(String::from("agent counts differ from the scenario's")));
+        }
         Ok(Mission {
-            policy: scenario.attacker_model.build(scenario.attacker_limits, &positions),
-            contacts: vec![NetContactResolver::new(NetContactParams::default())],
-            scratch,
+            policy: scenario.attacker_model.build(scenario.attacker_limits, &starts),
+            contacts: vec![NetContactResolver::new(NetContactParams::default()); world.teams.len()],
+            scratch: Scratch::default(),
             scenario,
             world,
             derived,
         })
+    }
+
+    /// The attacker policy's memory (for a checkpoint).
+    pub(crate) fn policy_memory(&self) -> serde_json::Value {
+        self.policy.memory()
+    }
+
+    /// Each team's contact history (for a checkpoint).
+    pub(crate) fn contact_histories(&self) -> Vec<Vec<u32>> {
+        self.contacts.iter().map(|c| c.contact_history().to_vec()).collect()
+    }
+
+    /// Restores the policy's memory and the contact histories of a checkpoint.
+    pub(crate) fn restore_memories(
+        &mut self,
+        attacker_memory: &serde_json::Value,
+        contact_history: Vec<Vec<u32>>,
+    ) -> Result<(), MissionError> {
+        self.policy.restore_memory(attacker_memory).map_err(MissionError::Checkpoint)?;
+        if contact_history.len() != self.contacts.len() {
+            return Err(MissionError::Checkpoint(String::from("one contact history per team")));
+        }
+        for (c, h) in self.contacts.iter_mut().zip(contact_history) {
+            c.restore_contact_history(h);
+        }
+        Ok(())
     }
 
     /// The mission's phase: the least advanced phase of any team (what `trajectory.csv` writes).
@@ -221,6 +313,12 @@ impl Mission {
         }
         // 1. Sense: the defenders' estimate of the swarm from the frozen snapshot.
         self.sense();
+        if let Err(e) = self.plan_teams_if_sensed() {
+            self.world.metrics.warnings += 1;
+            report
+                .events
+                .push(Event::Warning { t_s: self.world.t_s, message: format!("gathering not planned: {e}") });
+        }
         // 2. Decide: guards are functions of the snapshot; a transition re-plans once.
         // 3. Control: each team's formation, then its members' references.
         self.decide_and_steer(&mut report.events);
@@ -233,7 +331,8 @@ impl Mission {
         self.check_condition_1(&mut report.events);
         // 6. Observe.
         self.update_metrics();
-        if let Some(outcome) = crate::outcome::termination(&self.world, &self.scenario, &self.derived) {
+        outcome::update_fates(&mut self.world, &self.scenario, &self.derived);
+        if let Some(outcome) = outcome::termination(&self.world, &self.scenario) {
             let t_s = self.world.t_s;
             report.events.push(Event::Finished { t_s, outcome });
             report.finished = Some(outcome);
@@ -257,7 +356,10 @@ impl Mission {
         self.world.perception.sense(&s.attacker_positions, &s.attacker_velocities, &mut s.sensed);
         let est = &mut self.world.estimate;
         match swarm_estimate(&s.sensed) {
-            Some(e) => *est = e,
+            Some(e) => {
+                *est = e;
+                self.world.swarm_sensed = true;
+            }
             None => est.centre_m += self.derived.dt.dt_s() * est.velocity_mps,
         }
     }
@@ -266,13 +368,17 @@ impl Mission {
     /// (reserves hold their start at rest).
     fn decide_and_steer(&mut self, events: &mut Vec<Event>) {
         let Mission { scenario, world, derived, scratch, .. } = self;
-        let World { teams, defenders, attackers, estimate, t_s, .. } = world;
+        let World { teams, defenders, attackers, estimate, t_s, metrics, .. } = world;
         let ctx = PhaseContext { scenario, derived, t_s: *t_s, estimate: *estimate, defenders, attackers };
         let refs = &mut scratch.references;
         refs.resize(defenders.len(), Reference::default());
         scratch.uses_enclosing_pd.clear();
         scratch.uses_enclosing_pd.resize(defenders.len(), false);
         for team in teams.iter_mut() {
+            if let Some(warning) = phases::watch_progress(team, &ctx) {
+                metrics.warnings += 1;
+                events.push(warning);
+            }
             if let Some(transition) = phases::guard(team, &ctx) {
                 phases::apply(team, transition, &ctx, events);
             }
@@ -394,12 +500,14 @@ impl Mission {
                 a.position_m = *p;
                 a.velocity_mps = *v;
             }
-            self.world.metrics.net_contacts += summary.contacts as u64;
+            self.world.metrics.net_contact_steps += summary.contacts as u64;
             let t_s = self.world.t_s;
             for c in s.contacts.iter().filter(|c| c.onset) {
-                events.push(Event::Contact { t_s, attacker: c.attacker, face: c.face });
+                self.world.metrics.net_contacts += 1;
+                events.push(Event::Contact { t_s, team: team.id, attacker: c.attacker, face: c.face });
             }
             if summary.unresolved > 0 {
+                self.world.metrics.warnings += 1;
                 events.push(Event::Warning {
                     t_s,
                     message: format!("{} net contacts could not be resolved", summary.unresolved),
@@ -425,6 +533,7 @@ impl Mission {
                     self.world.metrics.edge_violations += 1;
                     events.push(Event::EdgeViolation {
                         t_s: self.world.t_s,
+                        team: team.id,
                         edge: *e,
                         length_m: length_sq.sqrt(),
                     });
@@ -440,8 +549,7 @@ impl Mission {
         let m = &mut self.world.metrics;
         let (p, rho_p) = (self.derived.protected_centre_m, self.scenario.config.protected_area.radius_m);
         for a in &self.world.attackers {
-            m.min_attacker_distance_to_p_m =
-                m.min_attacker_distance_to_p_m.min(a.position_m.distance(p) - rho_p);
+            m.min_attacker_gap_to_p_m = m.min_attacker_gap_to_p_m.min(a.position_m.distance(p) - rho_p);
             m.max_attacker_speed_mps = m.max_attacker_speed_mps.max(a.velocity_mps.length());
         }
         for u in &self.world.attacker_inputs_mps2 {

@@ -367,6 +367,19 @@ fn velocity_at(net: &NetStep<'_>, [j, k, l]: [usize; 3], w: [f64; 3]) -> Vec3 {
     w[0] * v(j) + w[1] * v(k) + w[2] * v(l)
 }
 
+impl NetContactResolver {
+    /// Per attacker, the steps since its last contact (what decides a contact's onset): the
+    /// state a checkpoint keeps.
+    pub fn contact_history(&self) -> &[u32] {
+        &self.steps_since_contact
+    }
+
+    /// Restores a history written by [`NetContactResolver::contact_history`].
+    pub fn restore_contact_history(&mut self, steps_since_contact: Vec<u32>) {
+        self.steps_since_contact = steps_since_contact;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,29 +3,35 @@
 //! the caller's job. Same scenario and seed → identical bytes, except `wall_time_s`.
 
 use crate::mission::{Event, Mission, Outcome, StepReport};
+use crate::outcome::AttackerFate;
 use crate::phases;
 use crate::team::PhaseTimes;
+use crate::team::TeamId;
 use crate::world::NetState;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use stringnet_math::{Quat, Vec3};
 
 /// The CSV header of `trajectory.csv`.
 pub const TRAJECTORY_HEADER: &str = "t,phase,role,id,x,y,z,vx,vy,vz,ux,uy,uz,qw,qx,qy,qz\n";
 
-/// One interval of `net.json`: the attached net between two times.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One interval of `net.json`: a team's attached net between two times.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NetInterval {
     /// Start [s].
     pub t_from: f64,
-    /// End [s] (the run's end for the last interval).
+    /// End [s] (the run's end for a team's last interval).
     pub t_to: f64,
+    /// The team whose net it is.
+    pub team: TeamId,
     /// none, open or closed.
     pub state: NetState,
     /// Edges by defender id.
     pub edges: Vec<[usize; 2]>,
     /// Faces by defender id.
     pub faces: Vec<[usize; 3]>,
+    /// The attackers this closed net holds (empty while open).
+    pub attackers: Vec<usize>,
 }
 
 /// The files of a finished run.
@@ -41,13 +47,15 @@ pub struct RunFiles {
     pub events_json: String,
 }
 
-/// Records a run step by step.
-#[derive(Debug, Clone)]
+/// Records a run step by step (serialisable, so that a checkpoint carries what it has recorded).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Recorder {
     trajectory: Option<String>,
     sample_every_steps: u64,
     events: Vec<Event>,
     nets: Vec<NetInterval>,
+    /// Index in `nets` of each team's current interval.
+    current_net: Vec<usize>,
 }
 
 impl Recorder {
@@ -60,13 +68,21 @@ impl Recorder {
             trajectory: trajectory.then(|| String::from(TRAJECTORY_HEADER)),
             sample_every_steps,
             events: Vec::new(),
-            nets: vec![NetInterval {
-                t_from: 0.0,
-                t_to: 0.0,
-                state: NetState::None,
-                edges: Vec::new(),
-                faces: Vec::new(),
-            }],
+            nets: mission
+                .world
+                .teams
+                .iter()
+                .map(|t| NetInterval {
+                    t_from: 0.0,
+                    t_to: 0.0,
+                    team: t.id,
+                    state: NetState::None,
+                    edges: Vec::new(),
+                    faces: Vec::new(),
+                    attackers: Vec::new(),
+                })
+                .collect(),
+            current_net: (0..mission.world.teams.len()).collect(),
         };
         rec.sample(mission);
         rec
@@ -75,26 +91,32 @@ impl Recorder {
     /// Observes one step's result.
     pub fn observe(&mut self, mission: &Mission, report: &StepReport) {
         for e in &report.events {
-            if let Event::NetAttached { t_s: t, state, .. } = e
-                && let Some(team) = mission.world.teams.first()
+            if let Event::NetAttached { t_s: t, team, state, .. } = e
+                && let (Some(tm), Some(current)) =
+                    (mission.world.teams.get(team.0), self.current_net.get_mut(team.0))
             {
-                let t = *t;
-                if let Some(last) = self.nets.last_mut() {
-                    last.t_to = t;
+                if let Some(last) = self.nets.get_mut(*current) {
+                    last.t_to = *t;
                 }
-                let topo = &team.net.topology;
+                *current = self.nets.len();
+                let topo = &tm.net.topology;
+                let attackers = if *state == NetState::Closed { tm.enclosed.clone() } else { Vec::new() };
                 self.nets.push(NetInterval {
-                    t_from: t,
-                    t_to: t,
+                    t_from: *t,
+                    t_to: *t,
+                    team: *team,
                     state: *state,
                     edges: topo.edges.clone(),
                     faces: topo.faces.clone(),
+                    attackers,
                 });
             }
         }
         self.events.extend(report.events.iter().cloned());
-        if let Some(last) = self.nets.last_mut() {
-            last.t_to = mission.world.t_s;
+        for &k in &self.current_net {
+            if let Some(interval) = self.nets.get_mut(k) {
+                interval.t_to = mission.world.t_s;
+            }
         }
         if mission.world.steps.is_multiple_of(self.sample_every_steps) || report.finished.is_some() {
             self.sample(mission);
@@ -182,7 +204,9 @@ struct Summary<'a> {
     outcome: &'static str,
     flags: Vec<&'static str>,
     phase_times: &'a PhaseTimes,
-    min_attacker_distance_to_p_m: f64,
+    attackers: &'a [AttackerFate],
+    teams: Vec<TeamSummary<'a>>,
+    min_attacker_gap_to_p_m: f64,
     max_attached_edge_m: f64,
     max_edge_limit_m: f64,
     rho_sn_m: f64,
@@ -192,8 +216,9 @@ struct Summary<'a> {
     min_defenders: usize,
     min_defender_separation_m: f64,
     net_contacts: u64,
+    net_contact_steps: u64,
     edge_violations: u64,
-    attackers_enclosed_at_closure: usize,
+    warnings: u64,
     max_defender_input_mps2: f64,
     max_attacker_input_mps2: f64,
     max_defender_speed_mps: f64,
@@ -203,6 +228,16 @@ struct Summary<'a> {
     sim_time_s: f64,
     wall_time_s: f64,
     scenario: &'a crate::scenario::ScenarioConfig,
+}
+
+/// One team in `summary.json`: its defenders, the attackers it enclosed and its phase times.
+#[derive(Debug, Serialize)]
+struct TeamSummary<'a> {
+    id: TeamId,
+    defenders: &'a [usize],
+    reserves: &'a [usize],
+    attackers: &'a [usize],
+    phase_times: &'a PhaseTimes,
 }
 
 /// The gathering plan's headline numbers.
@@ -224,7 +259,7 @@ fn summary<'a>(
     let w = &mission.world;
     let m = &w.metrics;
     let s = &mission.scenario;
-    let plan = mission.world.teams.first().map(|t| &t.plan);
+    let plan = mission.world.teams.first().and_then(|t| t.plan.as_ref());
     let mut flags = Vec::new();
     if w.gathering_infeasible {
         flags.push("gathering_infeasible");
@@ -237,7 +272,19 @@ fn summary<'a>(
         outcome: outcome.as_str(),
         flags,
         phase_times,
-        min_attacker_distance_to_p_m: m.min_attacker_distance_to_p_m,
+        attackers: &w.fates,
+        teams: w
+            .teams
+            .iter()
+            .map(|t| TeamSummary {
+                id: t.id,
+                defenders: &t.members,
+                reserves: &t.reserves,
+                attackers: &t.enclosed,
+                phase_times: &t.phase_times,
+            })
+            .collect(),
+        min_attacker_gap_to_p_m: m.min_attacker_gap_to_p_m,
         max_attached_edge_m: m.max_attached_edge_m,
         max_edge_limit_m: s.config.stringnet.max_edge_m,
         rho_sn_m: s.rho_sn_m,
@@ -247,12 +294,9 @@ fn summary<'a>(
         min_defenders: s.min_defenders,
         min_defender_separation_m: m.min_defender_separation_m,
         net_contacts: m.net_contacts,
+        net_contact_steps: m.net_contact_steps,
         edge_violations: m.edge_violations,
-        attackers_enclosed_at_closure: w
-            .teams
-            .iter()
-            .map(|t| t.enclosed_at_closure.iter().filter(|e| **e).count())
-            .sum(),
+        warnings: m.warnings,
         max_defender_input_mps2: m.max_defender_input_mps2,
         max_attacker_input_mps2: m.max_attacker_input_mps2,
         max_defender_speed_mps: m.max_defender_speed_mps,

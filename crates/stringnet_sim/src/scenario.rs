@@ -74,6 +74,9 @@ pub struct TimeConfig {
     pub t_max_s: f64,
     /// Trajectory sampling period [s] of `trajectory.csv`; default 0.1.
     pub record_every_s: f64,
+    /// A phase that makes no progress for this long [s] raises a `warning` event and takes its
+    /// fallback (`docs/paper_map.md`, "Stalled phases"); default 20.
+    pub stall_s: f64,
 }
 
 /// The attacking swarm (unknown to the defenders except through perception).
@@ -349,6 +352,7 @@ impl ScenarioConfig {
         positive("time.dt_s", t.dt_s)?;
         positive("time.t_max_s", t.t_max_s)?;
         positive("time.record_every_s", t.record_every_s)?;
+        positive("time.stall_s", t.stall_s)?;
         for (section, ball) in [("protected_area", &self.protected_area), ("safe_area", &self.safe_area)] {
             finite_vec(&format!("{section}.centre_m"), ball.centre_m)?;
             positive(&format!("{section}.radius_m"), ball.radius_m)?;
@@ -522,7 +526,7 @@ impl ScenarioConfig {
 
 impl Default for TimeConfig {
     fn default() -> Self {
-        Self { dt_s: 0.01, t_max_s: 600.0, record_every_s: 0.1 }
+        Self { dt_s: 0.01, t_max_s: 600.0, record_every_s: 0.1, stall_s: 20.0 }
     }
 }
 

@@ -4,6 +4,7 @@
 
 use crate::agent::AgentState;
 use crate::mission::Event;
+use crate::phases::stall::StallMonitor;
 use crate::phases::{CentreState, Phase, PhaseName};
 use crate::world::{AttachedNet, NetState};
 use serde::{Deserialize, Serialize};
@@ -76,16 +77,19 @@ pub struct Team {
     pub slot_of_member: Vec<usize>,
     /// Defender ids kept in reserve (not in the net; they hold their start).
     pub reserves: Vec<usize>,
-    /// The gathering plan (by member).
-    pub plan: GatheringPlan,
+    /// The gathering plan (by member); `None` while the swarm has not been sensed (the members
+    /// hold their starts at rest).
+    pub plan: Option<GatheringPlan>,
+    /// Progress of the current phase (`docs/paper_map.md`, "Stalled phases").
+    pub stall: StallMonitor,
     /// The phase and its state.
     pub phase: Phase,
     /// The attached net (by defender id).
     pub net: AttachedNet,
     /// When the team entered each phase.
     pub phase_times: PhaseTimes,
-    /// Which attackers (by attacker id) were inside the closed net when it closed (empty before).
-    pub enclosed_at_closure: Vec<bool>,
+    /// The attackers (by id) inside the closed net when it closed (empty before): the ones it holds.
+    pub enclosed: Vec<usize>,
     /// Condition 1 per attached edge: whether the edge was at least R̄_sb long after the last step.
     pub edge_violating: Vec<bool>,
     /// The centre when the run ended (for the last `trajectory.csv` rows).
@@ -117,6 +121,7 @@ impl Team {
         };
         events.push(Event::NetAttached {
             t_s,
+            team: self.id,
             state,
             edges: topology.edges.len(),
             faces: topology.faces.len(),
@@ -134,11 +139,12 @@ impl Team {
     ) {
         let corners: Vec<Vec3> = defenders.iter().map(|d| d.position_m).collect();
         let faces = &self.net.topology.faces;
-        self.enclosed_at_closure =
-            attackers.iter().map(|a| point_inside_closed_net(a.position_m, &corners, faces)).collect();
-        for (i, inside) in self.enclosed_at_closure.iter().enumerate() {
-            if !inside {
-                events.push(Event::NotEnclosedAtClosure { t_s, attacker: i });
+        self.enclosed.clear();
+        for (i, a) in attackers.iter().enumerate() {
+            if point_inside_closed_net(a.position_m, &corners, faces) {
+                self.enclosed.push(i);
+            } else {
+                events.push(Event::NotEnclosedAtClosure { t_s, team: self.id, attacker: i });
             }
         }
     }

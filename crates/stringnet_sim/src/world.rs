@@ -4,6 +4,7 @@
 //! buffers live in the mission's pipeline, not here; serialising a `World` is a snapshot.
 
 use crate::agent::AgentState;
+use crate::outcome::AttackerFate;
 use crate::perception::{Perception, SwarmEstimate};
 use crate::team::Team;
 use serde::{Deserialize, Serialize};
@@ -35,13 +36,17 @@ pub struct AttachedNet {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Smallest distance [m] of any attacker from the centre of `P`, minus ρ_p (distance to `P`'s surface).
-    pub min_attacker_distance_to_p_m: f64,
+    pub min_attacker_gap_to_p_m: f64,
     /// Longest attached edge [m] seen.
     pub max_attached_edge_m: f64,
     /// Smallest distance [m] between two defenders' centres seen.
     pub min_defender_separation_m: f64,
-    /// Attacker–net contacts resolved.
+    /// Contact episodes (onsets) between an attacker and an attached net.
     pub net_contacts: u64,
+    /// Attacker–net contacts resolved, counted per step.
+    pub net_contact_steps: u64,
+    /// Warning events raised.
+    pub warnings: u64,
     /// Largest defender input norm [m/s²] commanded.
     pub max_defender_input_mps2: f64,
     /// Largest attacker input norm [m/s²] commanded.
@@ -57,10 +62,12 @@ pub struct Metrics {
 impl Default for Metrics {
     fn default() -> Self {
         Self {
-            min_attacker_distance_to_p_m: f64::INFINITY,
+            min_attacker_gap_to_p_m: f64::INFINITY,
             max_attached_edge_m: 0.0,
             min_defender_separation_m: f64::INFINITY,
             net_contacts: 0,
+            net_contact_steps: 0,
+            warnings: 0,
             max_defender_input_mps2: 0.0,
             max_attacker_input_mps2: 0.0,
             max_defender_speed_mps: 0.0,
@@ -89,10 +96,14 @@ pub struct World {
     pub teams: Vec<Team>,
     /// The defenders' sensor (zone, noise and its random stream).
     pub perception: Perception,
-    /// The defenders' last estimate of the swarm.
+    /// Whether the defenders have sensed the swarm yet (they hold at rest until they do).
+    pub swarm_sensed: bool,
+    /// The defenders' last estimate of the swarm (`P`'s centre, at rest, before it is sensed).
     pub estimate: SwarmEstimate,
     /// Whether no gathering centre gave the lead ΔT_g.
     pub gathering_infeasible: bool,
+    /// Every attacker's fate so far, by attacker id.
+    pub fates: Vec<AttackerFate>,
     /// Running metrics.
     pub metrics: Metrics,
 }

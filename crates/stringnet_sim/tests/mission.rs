@@ -6,6 +6,7 @@
 use stringnet_math::Vec3;
 use stringnet_math::geometry::{point_crosses_moving_triangle, point_inside_closed_net};
 use stringnet_sim::mission::{Event, Mission, Outcome};
+use stringnet_sim::outcome::{AttackerFate, Fate};
 use stringnet_sim::recorder::Recorder;
 use stringnet_sim::scenario::{BUNDLED, Scenario, load_scenario};
 use stringnet_sim::world::NetState;
@@ -22,7 +23,7 @@ struct Checked {
     outcome: Outcome,
     violations: Vec<String>,
     contacts: u64,
-    enclosed_at_closure: Vec<bool>,
+    fates: Vec<AttackerFate>,
     in_safe_area_at_end: Vec<bool>,
     gathering_infeasible: bool,
 }
@@ -42,7 +43,8 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
     let mut violations = Vec::new();
     let mut prev_attackers: Vec<Vec3> = mission.world.attackers.iter().map(|a| a.position_m).collect();
     let mut prev_defenders: Vec<Vec3> = mission.world.defenders.iter().map(|d| d.position_m).collect();
-    let mut prev_net_state = NetState::None;
+    let mut prev_net_states: Vec<NetState> = mission.world.teams.iter().map(|t| t.net.state).collect();
+    let s_centre = Vec3::from_array(cfg.safe_area.centre_m);
     let outcome = mission.run(|m, report| {
         let w = &m.world;
         let t = w.t_s;
@@ -78,31 +80,55 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
             }
         }
         let corners: Vec<Vec3> = w.defenders.iter().map(|d| d.position_m).collect();
-        let (net, enclosed_at_closure) = (&w.teams[0].net, &w.teams[0].enclosed_at_closure);
-        for e in &net.topology.edges {
-            let length = corners[e[0]].distance(corners[e[1]]);
-            if length >= limit {
-                fail(format!("attached edge {e:?} is {length:.2} m ≥ R̄_sb"));
+        for (k, team) in w.teams.iter().enumerate() {
+            let net = &team.net;
+            for e in &net.topology.edges {
+                let length = corners[e[0]].distance(corners[e[1]]);
+                if length >= limit {
+                    fail(format!("team {k}: attached edge {e:?} is {length:.2} m ≥ R̄_sb"));
+                }
             }
-        }
-        // No attacker through an attached face over this step, in the face's moving frame
-        // (skipped on the step a net attaches: the net did not exist at the step's start).
-        if net.state != NetState::None && net.state == prev_net_state {
-            for (i, a) in w.attackers.iter().enumerate() {
-                for f in &net.topology.faces {
-                    let tri0 = f.map(|l| prev_defenders[l]);
-                    let tri1 = f.map(|l| corners[l]);
-                    if point_crosses_moving_triangle(prev_attackers[i], a.position_m, tri0, tri1).is_some() {
-                        fail(format!("attacker {i} crossed face {f:?}"));
+            // No attacker through an attached face over this step, in the face's moving frame
+            // (skipped on the step a net attaches: the net did not exist at the step's start).
+            if net.state != NetState::None && Some(&net.state) == prev_net_states.get(k) {
+                for (i, a) in w.attackers.iter().enumerate() {
+                    for f in &net.topology.faces {
+                        let tri0 = f.map(|l| prev_defenders[l]);
+                        let tri1 = f.map(|l| corners[l]);
+                        if point_crosses_moving_triangle(prev_attackers[i], a.position_m, tri0, tri1)
+                            .is_some()
+                        {
+                            fail(format!("attacker {i} crossed face {f:?} of team {k}"));
+                        }
                     }
                 }
             }
+            if net.state == NetState::Closed {
+                for &i in &team.enclosed {
+                    let inside =
+                        point_inside_closed_net(w.attackers[i].position_m, &corners, &net.topology.faces);
+                    if !inside {
+                        fail(format!("attacker {i} enclosed by team {k} is outside its closed net"));
+                    }
+                }
+            }
+            // State consistency: members and reserves partition the team's defenders, slots are a
+            // permutation.
+            let mut slots = team.slot_of_member.clone();
+            slots.sort_unstable();
+            if slots != (0..team.members.len()).collect::<Vec<_>>() {
+                fail(format!("team {k}: slot assignment is not a permutation"));
+            }
         }
-        if net.state == NetState::Closed {
-            for (i, a) in w.attackers.iter().enumerate() {
-                let enclosed = enclosed_at_closure.get(i).copied().unwrap_or(false);
-                if enclosed && !point_inside_closed_net(a.position_m, &corners, &net.topology.faces) {
-                    fail(format!("enclosed attacker {i} outside the closed net"));
+        // Fates agree with the state: a herded attacker is in S and held by the team named.
+        for (i, f) in w.fates.iter().enumerate() {
+            if f.id != i {
+                fail(format!("fate {i} names attacker {}", f.id));
+            }
+            if f.fate == Fate::Herded {
+                let held = f.team.and_then(|t| w.teams.get(t.0)).is_some_and(|t| t.enclosed.contains(&i));
+                if !held || w.attackers[i].position_m.distance(s_centre) >= cfg.safe_area.radius_m {
+                    fail(format!("attacker {i} is herded but not in S inside its team's net"));
                 }
             }
         }
@@ -113,14 +139,14 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
         }
         prev_attackers = w.attackers.iter().map(|a| a.position_m).collect();
         prev_defenders = corners;
-        prev_net_state = net.state;
+        prev_net_states = w.teams.iter().map(|t| t.net.state).collect();
     });
     let s = Vec3::from_array(cfg.safe_area.centre_m);
     Checked {
         outcome,
         violations,
         contacts: mission.world.metrics.net_contacts,
-        enclosed_at_closure: mission.world.teams[0].enclosed_at_closure.clone(),
+        fates: mission.world.fates.clone(),
         in_safe_area_at_end: mission
             .world
             .attackers
@@ -135,7 +161,7 @@ fn assert_herded_cleanly(name: &str) -> Checked {
     let c = run_checked(name);
     assert!(c.violations.is_empty(), "{name}: invariants violated:\n{}", c.violations.join("\n"));
     assert_eq!(c.outcome, Outcome::Herded, "{name}");
-    assert!(c.enclosed_at_closure.iter().all(|e| *e), "{name}: not all enclosed at closure");
+    assert!(c.fates.iter().all(|f| f.fate == Fate::Herded), "{name}: not every attacker herded");
     assert!(c.in_safe_area_at_end.iter().all(|e| *e), "{name}: not all inside S at the end");
     c
 }

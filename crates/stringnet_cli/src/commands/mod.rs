@@ -4,5 +4,6 @@ pub mod dominance;
 pub mod figures;
 pub mod formation;
 pub mod min_defenders;
+pub mod resume;
 pub mod run;
 pub mod table;

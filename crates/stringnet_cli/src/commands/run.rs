@@ -1,6 +1,7 @@
-//! `stringnet run [SCENARIO] [--out DIR] [--seed S]`: simulate a herding scenario through the four
-//! phases and write `summary.json`, `trajectory.csv`, `net.json`, `events.json` and
-//! `snapshots.png` (SPEC "What a run writes"). All files are staged and moved into place together.
+//! `stringnet run [SCENARIO] [--out DIR] [--seed S] [--checkpoint-at T]`: simulate a herding
+//! scenario through the four phases and write `summary.json`, `trajectory.csv`, `net.json`,
+//! `events.json`, `snapshots.png` and, with `--checkpoint-at`, `checkpoint.json` (see
+//! `docs/paper_map.md`, "What a run writes"). All files are staged and moved into place together.
 
 use crate::InputError;
 use crate::figures::snapshots::SnapshotCollector;
@@ -8,7 +9,9 @@ use crate::output::{Staged, print_stdout};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 use std::time::Instant;
-use stringnet_sim::mission::Mission;
+use stringnet_sim::checkpoint::Checkpoint;
+use stringnet_sim::mission::{Mission, Outcome};
+use stringnet_sim::outcome::Fate;
 use stringnet_sim::recorder::Recorder;
 use stringnet_sim::scenario::{BUNDLED, Scenario, load_scenario};
 
@@ -25,6 +28,10 @@ pub struct Args {
     /// Overrides the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Also write `checkpoint.json`: the whole state at the first step at or after this time [s]
+    /// (continue it with `stringnet resume`).
+    #[arg(long, value_name = "T_S")]
+    pub checkpoint_at: Option<f64>,
 }
 
 /// Loads the scenario named by `args` and applies the seed override.
@@ -46,42 +53,114 @@ pub fn scenario_from_args(name_or_path: &str, seed: Option<u64>) -> Result<Scena
     Ok(scenario)
 }
 
+/// What `--checkpoint-at` writes as `checkpoint.json`: the mission's checkpoint and everything
+/// the run's observers have recorded so far.
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+pub struct RunCheckpoint {
+    /// The mission.
+    pub mission: Checkpoint,
+    /// The recorder of `summary.json`, `trajectory.csv`, `net.json`, `events.json`.
+    pub recorder: Recorder,
+    /// The collector of `snapshots.png`.
+    pub snapshots: SnapshotCollector,
+}
+
 /// Runs the scenario and writes its outputs.
 pub fn run(args: &Args) -> Result<()> {
     let scenario = scenario_from_args(&args.scenario, args.seed)?;
+    if let Some(t) = args.checkpoint_at
+        && !(t.is_finite() && t >= 0.0)
+    {
+        return Err(InputError(format!("--checkpoint-at: {t} is not a time ≥ 0 s")).into());
+    }
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&scenario.config.name));
     let started = Instant::now();
-    let mut mission =
+    let mission =
         Mission::new(scenario).map_err(|e| InputError(format!("scenario cannot be set up: {e}")))?;
-    let mut recorder = Recorder::new(&mission, true);
-    let mut snapshots = SnapshotCollector::new(&mission);
+    let recorder = Recorder::new(&mission, true);
+    let snapshots = SnapshotCollector::new(&mission);
+    finish_run(mission, recorder, snapshots, args.checkpoint_at, &out, started)
+}
+
+/// Runs `mission` to its end with its observers, takes the checkpoint at `checkpoint_at_s` (the
+/// first step at or after it), and writes every file into `out` at once.
+pub fn finish_run(
+    mut mission: Mission,
+    mut recorder: Recorder,
+    mut snapshots: SnapshotCollector,
+    checkpoint_at_s: Option<f64>,
+    out: &std::path::Path,
+    started: Instant,
+) -> Result<()> {
+    let half_step_s = 0.5 * mission.scenario.config.time.dt_s;
+    let mut checkpoint: Option<String> = None;
     let outcome = mission.run(|m, report| {
         recorder.observe(m, report);
         snapshots.observe(m, report);
+        if let Some(t) = checkpoint_at_s
+            && checkpoint.is_none()
+            && m.world.t_s >= t - half_step_s
+            && report.finished.is_none()
+        {
+            let state = RunCheckpoint {
+                mission: m.checkpoint(),
+                recorder: recorder.clone(),
+                snapshots: snapshots.clone(),
+            };
+            checkpoint = Some(serde_json::to_string(&state).unwrap_or_default());
+        }
     });
     let wall_time_s = started.elapsed().as_secs_f64();
     let files = recorder.finish(&mission, outcome, wall_time_s);
 
-    let mut staged = Staged::new(&out)?;
+    let mut staged = Staged::new(out)?;
     staged.write("summary.json", files.summary_json.as_bytes())?;
     staged.write("trajectory.csv", files.trajectory_csv.as_bytes())?;
     staged.write("net.json", files.net_json.as_bytes())?;
     staged.write("events.json", files.events_json.as_bytes())?;
+    if let Some(text) = &checkpoint {
+        anyhow::ensure!(!text.is_empty(), "the checkpoint could not be serialised");
+        staged.write("checkpoint.json", text.as_bytes())?;
+    }
     let png = staged.path("snapshots.png");
     snapshots.render(&mission, &png).context("drawing snapshots.png")?;
     let dir = staged.commit()?;
 
+    print_stdout(&result_line(&mission, outcome, wall_time_s))?;
+    if let (Some(t), None) = (checkpoint_at_s, &checkpoint) {
+        print_stdout(&format!("no checkpoint: the run ended before t = {t} s"))?;
+    }
+    print_stdout(&format!("wrote {}", dir.display()))
+}
+
+/// The one-line result: outcome, time, the fates that are not `herded`, Condition 1 violations,
+/// warnings, contacts and the closest approach to `P`.
+pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> String {
     let w = &mission.world;
-    print_stdout(&format!(
-        "{}: {} at t = {:.1} s ({} steps, {:.2} s wall, {:.0}x real time); {} net contacts; closest approach to P {:.1} m",
+    let fates_of = |fate: Fate| -> Vec<String> {
+        w.fates.iter().filter(|f| f.fate == fate).map(|f| f.id.to_string()).collect()
+    };
+    let mut not_herded = Vec::new();
+    for fate in [Fate::Breached, Fate::Free] {
+        let ids = fates_of(fate);
+        if !ids.is_empty() {
+            not_herded.push(format!("{} {} ({})", ids.len(), fate.as_str(), ids.join(", ")));
+        }
+    }
+    let fates =
+        if not_herded.is_empty() { String::from("every attacker herded") } else { not_herded.join(", ") };
+    format!(
+        "{}: {} at t = {:.1} s ({} steps, {:.2} s wall, {:.0}x real time); {}; {} edge violations; {} warnings; {} net contacts; closest approach to P {:.1} m",
         mission.scenario.config.name,
         outcome.as_str(),
         w.t_s,
         w.steps,
         wall_time_s,
         w.t_s / wall_time_s.max(1e-9),
+        fates,
+        w.metrics.edge_violations,
+        w.metrics.warnings,
         w.metrics.net_contacts,
-        w.metrics.min_attacker_distance_to_p_m,
-    ))?;
-    print_stdout(&format!("wrote {}", dir.display()))
+        w.metrics.min_attacker_gap_to_p_m,
+    )
 }

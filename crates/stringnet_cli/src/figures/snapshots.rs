@@ -16,7 +16,7 @@ use stringnet_sim::phases::PhaseName;
 const PATH_SAMPLE_S: f64 = 1.0;
 
 /// The state drawn in one panel.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct Panel {
     title: String,
     defenders_m: Vec<Vec3>,
@@ -26,8 +26,8 @@ struct Panel {
     path_len: usize,
 }
 
-/// Collects paths and the four panel states while a mission runs.
-#[derive(Debug, Clone)]
+/// Collects paths and the four panel states while a mission runs (serialisable, for checkpoints).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SnapshotCollector {
     attacker_paths: Vec<Vec<Vec3>>,
     defender_paths: Vec<Vec<Vec3>>,

@@ -477,6 +477,17 @@ impl AttackerPolicy for LeaderFollower {
         // The leader's acceleration, fed forward to the followers at the next step.
         self.leader_accel_mps2 = out[0] + drag_accel(view.velocities_mps[0], cd);
     }
+
+    fn memory(&self) -> serde_json::Value {
+        serde_json::json!({ "leader_accel_mps2": self.leader_accel_mps2.to_array() })
+    }
+
+    fn restore_memory(&mut self, memory: &serde_json::Value) -> Result<(), String> {
+        let accel: [f64; 3] = serde_json::from_value(memory["leader_accel_mps2"].clone())
+            .map_err(|e| format!("leader_accel_mps2: {e}"))?;
+        self.leader_accel_mps2 = Vec3::from_array(accel);
+        Ok(())
+    }
 }
 
 #[cfg(test)]

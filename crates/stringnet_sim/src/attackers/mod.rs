@@ -55,6 +55,19 @@ pub trait AttackerPolicy: std::fmt::Debug + Send {
     /// Write the command `u_i` [m/s²; world] of every attacker into `out` (same length as
     /// `view.positions_m`), each with `|u_i| ≤ ū_a`.
     fn commands(&mut self, view: &AttackerView<'_>, out: &mut [Vec3]);
+
+    /// What the policy remembers between steps, for a checkpoint (default: nothing). A policy
+    /// rebuilt by [`CheckedAttackerModel::build`] and given this memory by
+    /// [`AttackerPolicy::restore_memory`] must command exactly what the original would.
+    fn memory(&self) -> serde_json::Value {
+        serde_json::Value::Null
+    }
+
+    /// Restores memory written by [`AttackerPolicy::memory`]; `Err` names what does not fit.
+    fn restore_memory(&mut self, memory: &serde_json::Value) -> Result<(), String> {
+        let _ = memory;
+        Ok(())
+    }
 }
 
 /// The attacker model of a scenario (`[attackers.model]`, `kind = "leader_follower"` (default)

@@ -33,15 +33,29 @@ impl Enclosing {
         let b_close = ctx.derived.closing_tolerance_m;
         let f = &ctx.derived.formations;
         match self.morph_start_s {
-            None => {
-                self.all_within(team, ctx, b_close, &f.hemisphere_in_body).then_some(Transition::StartMorph)
-            }
+            // Stalled before the morph (docs/paper_map.md, "Stalled phases"): the morph begins.
+            None => (team.stall.stalled || self.all_within(team, ctx, b_close, &f.hemisphere_in_body))
+                .then_some(Transition::StartMorph),
             Some(t0) => {
                 let morphed = ctx.t_s - t0 >= ctx.scenario.config.enclosing.morph_s;
                 (morphed && self.all_within(team, ctx, b_close, &f.sphere_in_body))
                     .then_some(Transition::ToHerding)
             }
         }
+    }
+
+    /// The progress measure: the largest distance [m] of a member from its hemisphere slot (before
+    /// the morph) or its sphere slot (after it began).
+    pub fn progress_m(&self, team: &Team, ctx: &PhaseContext<'_>) -> f64 {
+        let f = &ctx.derived.formations;
+        let slots = if self.morph_start_s.is_none() { &f.hemisphere_in_body } else { &f.sphere_in_body };
+        team.members
+            .iter()
+            .zip(&team.slot_of_member)
+            .map(|(&j, &l)| {
+                ctx.defenders[j].position_m.distance(self.centre_m + self.world_from_body * slots[l])
+            })
+            .fold(0.0, f64::max)
     }
 
     /// Whether every member is within `tol_m` of its slot in `slots_in_body` (hemisphere or sphere).

@@ -35,22 +35,54 @@ impl Gathering {
         Ok(Gathering { legs })
     }
 
+    /// Holding at rest until the swarm is sensed (no plan, no legs).
+    pub fn holding() -> Gathering {
+        Gathering { legs: Vec::new() }
+    }
+
     /// Ends when every member is within the arrival tolerance of its goal and slower than the
-    /// arrival speed.
+    /// arrival speed; once the phase has stalled, when every member is within b_d of its goal
+    /// (`docs/paper_map.md`, "Stalled phases").
     pub fn guard(&self, team: &Team, ctx: &PhaseContext<'_>) -> Option<Transition> {
+        let plan = team.plan.as_ref()?;
         let g = &ctx.scenario.config.gathering;
-        let arrived = team.members.iter().zip(&team.plan.goals_m).all(|(&j, goal)| {
+        let b_d = ctx.scenario.config.stringnet.tracking_error_m;
+        let arrived = team.members.iter().zip(&plan.goals_m).all(|(&j, goal)| {
             let d = &ctx.defenders[j];
-            d.position_m.distance(*goal) <= g.arrival_tolerance_m
-                && d.velocity_mps.length() < g.arrival_speed_mps
+            let distance_m = d.position_m.distance(*goal);
+            if team.stall.stalled {
+                distance_m <= b_d
+            } else {
+                distance_m <= g.arrival_tolerance_m && d.velocity_mps.length() < g.arrival_speed_mps
+            }
         });
         arrived.then_some(Transition::ToSeeking)
     }
 
-    /// Each member's leg sampled at `t_s`.
-    pub fn write_references(&self, team: &Team, t_s: f64, refs: &mut [Reference]) {
+    /// The progress measure: the largest distance [m] of a member from its goal (`None` while
+    /// holding before the swarm is sensed).
+    pub fn progress_m(&self, team: &Team, ctx: &PhaseContext<'_>) -> Option<f64> {
+        let plan = team.plan.as_ref()?;
+        let worst = team
+            .members
+            .iter()
+            .zip(&plan.goals_m)
+            .map(|(&j, goal)| ctx.defenders[j].position_m.distance(*goal))
+            .fold(0.0, f64::max);
+        Some(worst)
+    }
+
+    /// Each member's leg sampled at the step's time; while holding, its start at rest.
+    pub fn write_references(&self, team: &Team, ctx: &PhaseContext<'_>, refs: &mut [Reference]) {
+        if self.legs.is_empty() {
+            for &j in &team.members {
+                let start = Vec3::from_array(ctx.scenario.config.defenders.positions_m[j]);
+                refs[j] = Reference { position_m: start, velocity_mps: Vec3::ZERO, accel_mps2: Vec3::ZERO };
+            }
+            return;
+        }
         for (&j, leg) in team.members.iter().zip(&self.legs) {
-            refs[j] = leg.sample(t_s);
+            refs[j] = leg.sample(ctx.t_s);
         }
     }
 }

@@ -16,6 +16,7 @@ pub mod enclosing;
 pub mod gathering;
 pub mod herding;
 pub mod seeking;
+pub mod stall;
 
 pub use enclosing::{Enclosing, closing_tolerance_m, ratchet_centre, smoothstep};
 pub use gathering::Gathering;
@@ -143,11 +144,42 @@ pub struct SlotScratch {
     pub slots_behind_in_body: Vec<Vec3>,
 }
 
+/// Watches the team's progress in its phase; on the step the phase stalls (no progress for
+/// `time.stall_s`) returns the `warning` that says so and which fallback the guard now takes.
+pub fn watch_progress(team: &mut Team, ctx: &PhaseContext<'_>) -> Option<Event> {
+    let progress_m = match &team.phase {
+        Phase::Gathering(g) => g.progress_m(team, ctx)?,
+        Phase::Seeking(s) => s.progress_m(ctx),
+        Phase::Enclosing(e) => e.progress_m(team, ctx),
+        Phase::Herding(h) => h.position_m.distance(ctx.derived.safe_centre_m),
+        Phase::Done => return None,
+    };
+    let stall_s = ctx.scenario.config.time.stall_s;
+    if !team.stall.observe(progress_m, ctx.t_s, stall_s) {
+        return None;
+    }
+    let fallback = match &team.phase {
+        Phase::Gathering(_) => "the open net attaches once every member is within b_d of its slot",
+        Phase::Seeking(_) => "enclosing begins from where the plane is",
+        Phase::Enclosing(e) if e.morph_start_s.is_none() => "the morph to the sphere begins",
+        _ => "none (the phase goes on)",
+    };
+    Some(Event::Warning {
+        t_s: ctx.t_s,
+        message: format!(
+            "team {}: {} made no progress ({:.1} m) for {stall_s} s; fallback: {fallback}",
+            team.id.0,
+            team.phase.name().as_str(),
+            team.stall.best_m.unwrap_or(progress_m),
+        ),
+    })
+}
+
 /// The team's phase guard: `Some` when the phase ends (or changes its state) at this step.
 pub fn guard(team: &Team, ctx: &PhaseContext<'_>) -> Option<Transition> {
     match &team.phase {
         Phase::Gathering(g) => g.guard(team, ctx),
-        Phase::Seeking(s) => s.guard(ctx),
+        Phase::Seeking(s) => s.guard(team, ctx),
         Phase::Enclosing(e) => e.guard(team, ctx),
         Phase::Herding(_) | Phase::Done => None,
     }
@@ -159,12 +191,14 @@ pub fn apply(team: &mut Team, transition: Transition, ctx: &PhaseContext<'_>, ev
     let t = ctx.t_s;
     let next = match (&team.phase, transition) {
         (Phase::Gathering(_), Transition::ToSeeking) => {
+            let Some(plan) = &team.plan else { return };
+            let seeking = Seeking::from_plan(plan);
             team.attach_net(crate::world::NetState::Open, &ctx.derived.formations, t, events);
-            Phase::Seeking(Seeking::from_plan(&team.plan))
+            Phase::Seeking(seeking)
         }
         (Phase::Seeking(s), Transition::ToEnclosing) => Phase::Enclosing(s.to_enclosing(ctx)),
         (Phase::Enclosing(e), Transition::StartMorph) => {
-            events.push(Event::MorphStarted { t_s: t });
+            events.push(Event::MorphStarted { t_s: t, team: team.id });
             Phase::Enclosing(e.with_morph_started(t))
         }
         (Phase::Enclosing(e), Transition::ToHerding) => {
@@ -177,8 +211,9 @@ pub fn apply(team: &mut Team, transition: Transition, ctx: &PhaseContext<'_>, ev
         _ => return,
     };
     let (from, to) = (team.phase.name(), next.name());
+    team.stall = stall::StallMonitor::new(t);
     if from != to {
-        events.push(Event::PhaseChanged { t_s: t, from, to });
+        events.push(Event::PhaseChanged { t_s: t, team: team.id, from, to });
         team.phase_times.enter(to, t);
     }
     team.phase = next;
@@ -203,7 +238,7 @@ pub fn write_references(
     refs: &mut [Reference],
 ) {
     match &team.phase {
-        Phase::Gathering(g) => g.write_references(team, ctx.t_s, refs),
+        Phase::Gathering(g) => g.write_references(team, ctx, refs),
         Phase::Seeking(s) => s.write_references(team, ctx, refs),
         Phase::Enclosing(e) => e.write_references(team, ctx, scratch, refs),
         Phase::Herding(h) => h.write_references(team, ctx, refs),
@@ -230,9 +265,11 @@ pub fn centre(team: &Team) -> CentreState {
         world_from_body,
     };
     match &team.phase {
-        Phase::Gathering(_) | Phase::Done => match &team.last_centre {
-            Some(c) => *c,
-            None => fixed(team.plan.centre_m, Vec3::ZERO, team.plan.world_from_body),
+        Phase::Gathering(_) | Phase::Done => match (&team.last_centre, &team.plan) {
+            (Some(c), _) => *c,
+            (None, Some(plan)) => fixed(plan.centre_m, Vec3::ZERO, plan.world_from_body),
+            // Holding before the swarm is sensed: no formation yet.
+            (None, None) => fixed(Vec3::ZERO, Vec3::ZERO, Quat::IDENTITY),
         },
         Phase::Seeking(s) => s.centre(),
         Phase::Enclosing(e) => fixed(e.centre_m, e.centre_velocity_mps, e.world_from_body),

@@ -36,7 +36,9 @@ impl Seeking {
 
     /// The one-sided end test: axial distance `ẑ_body·(r_ac − c) ≤ ρ_sn + ε1`, lateral offset
     /// `≤ ε1`, attitude error `≤ ε2`.
-    pub fn guard(&self, ctx: &PhaseContext<'_>) -> Option<Transition> {
+    /// Once the phase has stalled (`docs/paper_map.md`, "Stalled phases"), enclosing begins from
+    /// where the plane is.
+    pub fn guard(&self, team: &Team, ctx: &PhaseContext<'_>) -> Option<Transition> {
         let (cfg, body, est) = (&ctx.scenario.config.seeking, &self.body, &ctx.estimate);
         let z = body.body_z();
         let rel = est.centre_m - body.position_m;
@@ -45,7 +47,13 @@ impl Seeking {
         let done = axial <= ctx.scenario.rho_sn_m + cfg.end_distance_m
             && lateral <= cfg.end_distance_m
             && body.pointing_error_rad(est.centre_m).to_degrees() <= cfg.end_angle_deg;
-        done.then_some(Transition::ToEnclosing)
+        (done || team.stall.stalled).then_some(Transition::ToEnclosing)
+    }
+
+    /// The progress measure: the distance [m] of the body from its target, the future apex.
+    pub fn progress_m(&self, ctx: &PhaseContext<'_>) -> f64 {
+        let target = ctx.estimate.centre_m - ctx.scenario.rho_sn_m * self.body.body_z();
+        self.body.position_m.distance(target)
     }
 
     /// The body's command toward the future apex; the slots' feedforward is this step's motion of
