@@ -16,6 +16,14 @@ use stringnet_math::formation::{Formations, formations};
 use stringnet_math::gathering::{
     GatheringError, GatheringPlan, GatheringProblem, GatheringSettings, plan_gathering,
 };
+use stringnet_math::min_defenders::largest_admissible_team;
+
+/// The fastest a morphing slot may move, as a fraction of the defenders' terminal speed
+/// (`docs/paper_map.md`, "Condition 1 through the morph").
+pub const MORPH_SPEED_FRACTION: f64 = 0.5;
+
+/// Clearance [m] between the closed net and `P` on the herding path.
+pub const HERDING_CLEARANCE_M: f64 = 10.0;
 
 /// Quantities derived once from the scenario (nothing here changes during a run).
 #[derive(Debug, Clone, PartialEq)]
@@ -35,8 +43,14 @@ pub struct Derived {
     pub tracker: FiniteTimeTracker,
     /// The enclosing PD.
     pub enclosing_pd: EnclosingPd,
-    /// Defender–defender avoidance.
+    /// Defender–defender avoidance, fitted to the formations' slot spacing.
     pub avoidance: AvoidanceParams,
+    /// The morph's duration [s]: `enclosing.morph_s`, lengthened so that no slot moves faster than
+    /// [`MORPH_SPEED_FRACTION`] of the defenders' terminal speed (Condition 1 through the morph).
+    pub morph_duration_s: f64,
+    /// Radius [m] of the ball around `P` that the herding agent's path stays outside:
+    /// `ρ_p + ρ_sn + b_d + 10 m` (the whole closed net 10 m outside `P`).
+    pub herding_keep_out_m: f64,
     /// Seeking translation gains.
     pub seek_translation: SeekTranslationGains,
     /// Seeking attitude gains.
@@ -53,7 +67,11 @@ impl Derived {
     /// Everything `Mission::new` derives from `scenario`.
     pub fn from_scenario(scenario: &Scenario) -> Result<Derived, MissionError> {
         let cfg = &scenario.config;
-        let team_size = scenario.n_defenders();
+        // A team whose own sphere breaks Condition 1 forms its net from the largest admissible
+        // subset; the other defenders are reserves (docs/paper_map.md, "Admissible subset").
+        let max_edge_m = cfg.stringnet.max_edge_m;
+        let team_size = largest_admissible_team(scenario.n_defenders(), scenario.rho_sn_m, max_edge_m)
+            .unwrap_or(scenario.n_defenders());
         let unit = formations(team_size, scenario.rho_sn_m, 1.0)?;
         let k_pl =
             (cfg.stringnet.max_edge_m - cfg.stringnet.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
@@ -74,6 +92,15 @@ impl Derived {
         )?;
         let sk = &cfg.seeking;
         let cap = sk.cap_fraction_of_attacker_accel * cfg.attackers.max_accel_mps2;
+        // Slot spacing vs avoidance (docs/paper_map.md, "Gathering cannot deadlock").
+        let avoidance = AvoidanceParams::fitted_to_slots(formations.min_slot_separation_m())?;
+        let morph_speed_mps = MORPH_SPEED_FRACTION * scenario.defender_limits.max_speed_mps();
+        let morph_duration_s =
+            cfg.enclosing.morph_s.max(formations.morph_duration_for_slot_speed_s(morph_speed_mps));
+        let herding_keep_out_m = cfg.protected_area.radius_m
+            + scenario.rho_sn_m
+            + cfg.stringnet.tracking_error_m
+            + HERDING_CLEARANCE_M;
         Ok(Derived {
             team_size,
             closing_tolerance_m: closing_tolerance_m(
@@ -86,7 +113,9 @@ impl Derived {
             planning_limits,
             tracker,
             enclosing_pd: EnclosingPd::spec_default(&scenario.defender_limits)?,
-            avoidance: AvoidanceParams::defender_default(),
+            avoidance,
+            morph_duration_s,
+            herding_keep_out_m,
             seek_translation: SeekTranslationGains::new(sk.position_gain, sk.velocity_gain, cap, cap)?,
             seek_attitude: AttitudeGains::new(
                 sk.attitude_gain,

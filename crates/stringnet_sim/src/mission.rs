@@ -266,7 +266,12 @@ impl Mission {
         }
         Ok(Mission {
             policy: scenario.attacker_model.build(scenario.attacker_limits, &starts),
-            contacts: vec![NetContactResolver::new(NetContactParams::default()); world.teams.len()],
+            contacts: vec![
+                NetContactResolver::new(
+                    NetContactParams::default().with_protected_centre(derived.protected_centre_m)
+                );
+                world.teams.len()
+            ],
             scratch: Scratch::default(),
             scenario,
             world,

@@ -37,7 +37,7 @@ impl Enclosing {
             None => (team.stall.stalled || self.all_within(team, ctx, b_close, &f.hemisphere_in_body))
                 .then_some(Transition::StartMorph),
             Some(t0) => {
-                let morphed = ctx.t_s - t0 >= ctx.scenario.config.enclosing.morph_s;
+                let morphed = ctx.t_s - t0 >= ctx.derived.morph_duration_s;
                 (morphed && self.all_within(team, ctx, b_close, &f.sphere_in_body))
                     .then_some(Transition::ToHerding)
             }
@@ -83,7 +83,7 @@ impl Enclosing {
         refs: &mut [Reference],
     ) {
         let f = &ctx.derived.formations;
-        let morph_s = ctx.scenario.config.enclosing.morph_s;
+        let morph_s = ctx.derived.morph_duration_s;
         let (s, ds_dt) = match self.morph_start_s {
             None => (0.5, 0.0),
             Some(t0) => {

@@ -7,6 +7,7 @@ use crate::team::Team;
 use crate::tracking::Reference;
 use serde::{Deserialize, Serialize};
 use stringnet_math::dynamics::{TimeStep, rk4_step};
+use stringnet_math::herding_path::herding_guide_point;
 use stringnet_math::{Quat, Vec3};
 
 /// Herding state: the virtual agent that carries the rigid sphere.
@@ -28,10 +29,15 @@ impl Herding {
     /// The agent's input for this step.
     pub fn steer(&mut self, ctx: &PhaseContext<'_>) {
         let cfg = &ctx.scenario.config;
+        // The law heads for the guide point around P's keep-out ball instead of S itself
+        // (docs/paper_map.md, "Herding never goes through P").
+        let d = ctx.derived;
+        let guide_m =
+            herding_guide_point(self.position_m, d.safe_centre_m, d.protected_centre_m, d.herding_keep_out_m);
         self.accel_cmd_mps2 = herding_accel(
             self,
             ctx.t_s,
-            ctx.derived.safe_centre_m,
+            guide_m,
             ctx.scenario.rho_sn_m,
             &cfg.herding,
             cfg.attackers.max_accel_mps2,
