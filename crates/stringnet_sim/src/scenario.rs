@@ -23,6 +23,11 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("head-on", include_str!("../../../scenarios/head-on.toml")),
     ("close-start", include_str!("../../../scenarios/close-start.toml")),
     ("twelve-vs-four", include_str!("../../../scenarios/twelve-vs-four.toml")),
+    ("s-behind-p", include_str!("../../../scenarios/s-behind-p.toml")),
+    ("minimum-team", include_str!("../../../scenarios/minimum-team.toml")),
+    ("beyond-sensing", include_str!("../../../scenarios/beyond-sensing.toml")),
+    ("large-100v50", include_str!("../../../scenarios/large-100v50.toml")),
+    ("large-200v100", include_str!("../../../scenarios/large-200v100.toml")),
 ];
 
 /// Why a scenario could not be loaded. `Display` is one line naming the file and the field.

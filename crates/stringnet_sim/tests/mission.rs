@@ -26,6 +26,7 @@ struct Checked {
     fates: Vec<AttackerFate>,
     in_safe_area_at_end: Vec<bool>,
     gathering_infeasible: bool,
+    min_gap_to_p_m: f64,
 }
 
 fn run_checked(name: &str) -> Checked {
@@ -154,6 +155,7 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
             .map(|a| a.position_m.distance(s) < cfg.safe_area.radius_m)
             .collect(),
         gathering_infeasible: mission.world.gathering_infeasible,
+        min_gap_to_p_m: mission.world.metrics.min_attacker_gap_to_p_m,
     }
 }
 
@@ -205,6 +207,60 @@ fn twelve_defenders_herd_four_attackers() {
 }
 
 #[test]
+fn s_behind_p_is_herded_around_p() {
+    // issue 9: with S on the far side of P the closed net was driven straight through P.
+    let c = assert_herded_cleanly("s-behind-p");
+    assert!(c.min_gap_to_p_m > 10.0, "closest approach to P {} m", c.min_gap_to_p_m);
+}
+
+#[test]
+fn minimum_team_is_herded_with_condition_1_at_every_step() {
+    let scenario = load_scenario("minimum-team").expect("bundled");
+    assert_eq!(scenario.n_defenders(), scenario.min_defenders, "the fewest the validator accepts");
+    assert_herded_cleanly("minimum-team");
+}
+
+#[test]
+fn swarm_beyond_sensing_range_is_waited_for_then_herded() {
+    // issue 9: a swarm outside the sensing range at t = 0 was refused.
+    let mission = Mission::new(load_scenario("beyond-sensing").expect("bundled")).expect("accepted");
+    assert!(!mission.world.swarm_sensed, "no attacker may be sensed at t = 0");
+    assert!(mission.world.teams[0].plan.is_none(), "no gathering plan before the swarm is sensed");
+    assert_herded_cleanly("beyond-sensing");
+}
+
+#[test]
+fn a_team_whose_sphere_breaks_condition_1_keeps_reserves() {
+    // 13 defenders at the default ratio: R_rel(13) ρ_sn ≥ R̄_sb, so the net is formed by 12.
+    let mut text = BUNDLED[0].1.to_owned();
+    let start = text.find("[defenders]").expect("section");
+    let from = start + text[start..].find("positions_m = [").expect("positions");
+    let to = from + text[from..].find("\n]\n").expect("end") + 3;
+    let positions: String =
+        (0..13).map(|k| format!("  [{}.0, {}.0, 20.0],\n", 45 + 15 * (k / 4), -25 + 15 * (k % 4))).collect();
+    text.replace_range(from..to, &format!("positions_m = [\n{positions}]\n"));
+    let scenario = Scenario::from_toml("thirteen", &text).expect("13 defenders are accepted");
+    let mission = Mission::new(scenario.clone()).expect("mission");
+    let team = &mission.world.teams[0];
+    assert_eq!((team.members.len(), team.reserves.len()), (12, 1));
+    let c = run_checked_scenario(scenario);
+    assert!(c.violations.is_empty(), "{}", c.violations.join("\n"));
+    assert_eq!(c.outcome, Outcome::Herded);
+}
+
+#[test]
+#[ignore = "large team, release only: run by .ci/run with --ignored"]
+fn large_100v50_is_herded() {
+    assert_herded_cleanly("large-100v50");
+}
+
+#[test]
+#[ignore = "large team, release only: run by .ci/run with --ignored"]
+fn large_200v100_is_herded() {
+    assert_herded_cleanly("large-200v100");
+}
+
+#[test]
 fn every_bundled_scenario_has_a_test() {
     let tested = [
         "default",
@@ -214,6 +270,11 @@ fn every_bundled_scenario_has_a_test() {
         "head-on",
         "close-start",
         "twelve-vs-four",
+        "s-behind-p",
+        "minimum-team",
+        "beyond-sensing",
+        "large-100v50",
+        "large-200v100",
     ];
     let bundled: Vec<&str> = BUNDLED.iter().map(|(n, _)| *n).collect();
     assert_eq!(bundled, tested);
