@@ -12,6 +12,7 @@ pub mod perception;
 pub mod phases;
 pub mod recorder;
 pub mod scenario;
+pub mod scenario_error;
 pub mod team;
 pub mod tracking;
 pub mod virtual_body;
