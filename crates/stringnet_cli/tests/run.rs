@@ -102,3 +102,38 @@ fn missing_scenario_file_or_name_is_status_2() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--seed"));
 }
+
+#[test]
+fn resume_from_a_checkpoint_writes_the_uninterrupted_runs_files() {
+    // issue 9: `run --checkpoint-at T` writes the world at T; `resume` continues it and writes
+    // files byte-identical to the uninterrupted run's except wall_time_s.
+    let (full, cut, resumed) = (temp_dir("run-full"), temp_dir("run-cut"), temp_dir("run-resumed"));
+    let out = stringnet(&["run", "twelve-vs-four", "--out", full.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = stringnet(&["run", "twelve-vs-four", "--checkpoint-at", "100", "--out", cut.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let checkpoint = cut.join("checkpoint.json");
+    assert!(checkpoint.is_file());
+    let out = stringnet(&["resume", checkpoint.to_str().unwrap(), "--out", resumed.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("herded"));
+    for f in ["trajectory.csv", "net.json", "events.json", "snapshots.png"] {
+        let (a, b) = (std::fs::read(full.join(f)).unwrap(), std::fs::read(resumed.join(f)).unwrap());
+        assert!(a == b, "{f} differs after resume");
+    }
+    let strip_wall = |p: &Path| -> String {
+        std::fs::read_to_string(p).unwrap().lines().filter(|l| !l.contains("\"wall_time_s\"")).collect()
+    };
+    assert_eq!(strip_wall(&full.join("summary.json")), strip_wall(&resumed.join("summary.json")));
+    // A damaged checkpoint is bad input: one line naming the file, exit 2, nothing written.
+    std::fs::write(&checkpoint, "{\"mission\": 1}").unwrap();
+    let bad_out = cut.join("bad");
+    common::assert_input_error(
+        &["resume", checkpoint.to_str().unwrap(), "--out", bad_out.to_str().unwrap()],
+        "checkpoint.json",
+    );
+    assert!(!bad_out.exists());
+    for d in [&full, &cut, &resumed] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

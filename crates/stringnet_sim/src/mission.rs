@@ -260,9 +260,26 @@ impl Mission {
             && world.fates.len() == n_a
             && world.defender_inputs_mps2.len() == n_d
             && world.attacker_inputs_mps2.len() == n_a
-            && world.teams.iter().all(|t| t.members.iter().chain(&t.reserves).all(|&j| j < n_d));
+            && world.teams.iter().all(|t| {
+                let n_slots = derived.formations.n;
+                let topology = &t.net.topology;
+                t.members.iter().chain(&t.reserves).all(|&j| j < n_d)
+                    && t.members.len() == n_slots
+                    && t.slot_of_member.len() == n_slots
+                    && t.slot_of_member.iter().all(|&l| l < n_slots)
+                    && t.enclosed.iter().all(|&i| i < n_a)
+                    && topology
+                        .edges
+                        .iter()
+                        .flatten()
+                        .chain(topology.faces.iter().flatten())
+                        .all(|&j| j < n_d)
+                    && t.plan.as_ref().is_none_or(|p| p.goals_m.len() == n_slots)
+            });
         if !sizes_fit {
-            return Err(MissionError::Checkpoint(String::from("agent counts differ from the scenario's")));
+            return Err(MissionError::Checkpoint(String::from(
+                "agent counts, team slots or net corners differ from the scenario's",
+            )));
         }
         Ok(Mission {
             policy: scenario.attacker_model.build(scenario.attacker_limits, &starts),

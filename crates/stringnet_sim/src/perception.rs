@@ -1,4 +1,4 @@
-//! What the defenders perceive of the attackers (paper §II, Assumption 1; digest §4.2 noise).
+//! What the defenders perceive of the attackers (paper §II, Assumption 1; noise in `docs/paper_map.md`).
 //!
 //! The defenders know the position `r_ai` and velocity `v_ai` of every attacker inside the sensing
 //! zone `Z_d = { r : |r − r_c| ≤ ϱ_d }` (a ball; the paper centres it at `r_pa`, which we read as
@@ -13,7 +13,7 @@
 //!
 //! # References
 //! - Zhang, Chipade, Panagou, ACC 2021, §II, Assumption 1 (defenders' sensing zone).
-//! - The authors' MATLAB code `mainHerd.m` (measurement noise 0.3 m / 0.12 m/s), digest §4.2.
+//! - The authors' MATLAB code `mainHerd.m` (measurement noise 0.3 m / 0.12 m/s), `docs/paper_map.md`
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

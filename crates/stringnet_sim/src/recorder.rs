@@ -1,4 +1,4 @@
-//! Observers of a run that produce its outputs (SPEC "What a run writes"): `summary.json`,
+//! Observers of a run that produce its outputs (`docs/paper_map.md`, "What a run writes"): `summary.json`,
 //! `trajectory.csv`, `net.json` and `events.json`, as bytes. Writing them to disk (atomically) is
 //! the caller's job. Same scenario and seed → identical bytes, except `wall_time_s`.
 

@@ -1,5 +1,5 @@
-//! Defender tracking controllers (digest §3; [TRO] eqs. 17–18, 20–21) with the feedforward
-//! arrangement of SPEC "The four phases".
+//! Defender tracking controllers (`docs/paper_map.md`; [TRO] eqs. 17–18, 20–21) with the feedforward
+//! arrangement of `docs/paper_map.md` ("Simulation pipeline").
 //!
 //! **Finite-time bounded tracker** (gathering, seeking, herding), reference `(ξ, η, η̇)`,
 //! `r̃ = r − ξ`, `ṽ = v − η`, `p = r̃ + sig^{2−α2}(ṽ) / (k0 (2 − α2))`, `α1 = α2 / (2 − α2)`:
@@ -8,7 +8,7 @@
 //! with `u_col` inside `Ω_ū1` as in [TRO] ([`AvoidancePlacement::InsideFeedback`]); by default it
 //! goes in front instead ([`AvoidancePlacement::Priority`]).
 //!
-//! The reference's own drag sits outside the saturations (SPEC: with it inside `Ω_ū2` a defender
+//! The reference's own drag sits outside the saturations (`docs/paper_map.md`: with it inside `Ω_ū2` a defender
 //! cannot hold more than `sqrt(ū2/C_D)`); while `Ω_ū2` is not saturated the drag is cancelled
 //! exactly and the error obeys `ṽ̇ = Ω_ū1(…) − k0 sig^α2(ṽ)`. With references planned at
 //! `0.8 ū_d` the feedforward is at most `0.8 ū_d`, so `ū1 + ū2 ≤ 0.2 ū_d` keeps the sum feasible
@@ -28,7 +28,7 @@ use stringnet_math::dynamics::{AgentLimits, SNAP_SPEED_MPS, saturate, sig};
 use stringnet_math::param::{ParamError, in_open_interval, non_negative, positive};
 use stringnet_math::time_optimal::RestToRestProfile;
 
-/// SPEC planning margin: references are planned with `0.8 ū_d`.
+/// Planning margin (`docs/paper_map.md`): references are planned with `0.8 ū_d`.
 pub const PLANNING_MARGIN: f64 = 0.8;
 
 /// Where the avoidance acceleration `u_col` enters a tracking law.
@@ -39,7 +39,7 @@ pub enum AvoidancePlacement {
     #[default]
     Priority,
     /// As in [TRO] eq. 17: `u_col` inside the first saturation, `Ω_ū1(−k0 sig^α1(p) + u_col)`.
-    /// With SPEC's feedforward (up to 0.8 ū_d outside the saturations) it has at most `ū1` to
+    /// With the documented feedforward (up to 0.8 ū_d outside the saturations) it has at most `ū1` to
     /// deflect a defender: two defenders on crossing legs came within 1.4 cm of each other.
     InsideFeedback,
 }
@@ -153,7 +153,7 @@ impl StraightLineReference {
     }
 }
 
-/// The finite-time bounded tracking controller (digest §3.1) with SPEC's feedforward.
+/// The finite-time bounded tracking controller (`docs/paper_map.md`) with the documented feedforward.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FiniteTimeTracker {
     alpha1: f64,
@@ -214,7 +214,7 @@ impl FiniteTimeTracker {
         Ok(limits.drag_coeff() * vbar * vbar / (vbar - eta).powf(alpha2))
     }
 
-    /// SPEC defaults for a defender with `limits` (ū_d, C_D): `α2 = 0.9` (T-RO run), feedback
+    /// Documented defaults (`docs/paper_map.md`) for a defender with `limits` (ū_d, C_D): `α2 = 0.9` (T-RO run), feedback
     /// saturations `ū1 = 2.5/21 ū_d` and `ū2 = 1.7/21 ū_d` (2.5 and 1.7 m/s² at ū_d = 21, so
     /// `0.8 ū_d + ū1 + ū2 = ū_d`), `k0` by the gain rule with `η̄ = v̄_d sqrt(0.8)` (the top speed
     /// of a reference planned at 0.8 ū_d): `k0 ≈ 19.57`.
@@ -298,7 +298,7 @@ impl FiniteTimeTracker {
     }
 }
 
-/// The enclosing-phase saturated PD (digest §3.2) with SPEC's feedforward arrangement.
+/// The enclosing-phase saturated PD (`docs/paper_map.md`) with the documented feedforward arrangement.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnclosingPd {
     k1: f64,
@@ -424,7 +424,7 @@ mod tests {
     #[test]
     fn gathering_leg_is_tracked_within_a_millimetre_at_bounded_input() {
         // A 300 m time-optimal leg planned at 0.8 ū_d (top speed 9.2 m/s): the defender holds
-        // its reference at full speed (SPEC feedforward) and arrives at rest on time.
+        // its reference at full speed (the documented feedforward) and arrives at rest on time.
         let d = defender();
         let dt = TimeStep::new(0.01).unwrap();
         let tracker = FiniteTimeTracker::spec_default(&d).unwrap();

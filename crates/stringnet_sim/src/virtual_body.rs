@@ -1,12 +1,12 @@
-//! The virtual rigid body carrying a formation (paper §IV-2, eqs. 8–9; digest §5.2–5.3).
+//! The virtual rigid body carrying a formation (paper §IV-2, eqs. 8–9; `docs/paper_map.md`).
 //!
 //! Translation: the agents' damped double integrator `ṙ = v`, `v̇ = u_trans − C_D |v| v`.
 //! Rotation: `q̇ = ½ q ⊗ [ω; 0]`, `ω̇ = u_rot` (unit inertia, `ω` in the body frame).
-//! Slot `ξ⁰` (body frame) of the formation, with `R = R(q)` (digest §5.2, the paper's eq. 9 with
+//! Slot `ξ⁰` (body frame) of the formation, with `R = R(q)` (`docs/paper_map.md`, the paper's eq. 9 with
 //! the rotation applied):
 //! `ξ = r + R ξ⁰`, `η = v + R(ω × ξ⁰)`, `η̇ = v̇ + R(ω̇ × ξ⁰ + ω × (ω × ξ⁰))`.
 //!
-//! Seeking feedback (SPEC "The four phases" item 2):
+//! Seeking feedback (`docs/paper_map.md`, "Simulation pipeline"):
 //! `u_trans = Ω_c1(−k1 (r − r_target)) + Ω_c2(−k2 (v − v_target) + C_D |v| v)` and the quaternion
 //! regulator toward "body z at a point" (`stringnet_math::attitude`).
 //!
@@ -87,7 +87,7 @@ impl VirtualBody {
         self.position_m + self.world_from_body * slot_in_body
     }
 
-    /// Position, velocity and acceleration of a body-fixed slot (digest §5.2):
+    /// Position, velocity and acceleration of a body-fixed slot (`docs/paper_map.md`):
     /// `ξ = r + R ξ⁰`, `η = v + R(ω × ξ⁰)`, `η̇ = v̇ + R(ω̇ × ξ⁰ + ω × (ω × ξ⁰))`.
     pub fn slot_kinematics(&self, slot_in_body: Vec3) -> Reference {
         let q = self.world_from_body;
@@ -114,7 +114,7 @@ impl VirtualBody {
     }
 }
 
-/// Gains of the seeking translation law (SPEC: `k1 = 0.02`, `k2 = 0.1`, each term capped at
+/// Gains of the seeking translation law (`docs/paper_map.md`: `k1 = 0.02`, `k2 = 0.1`, each term capped at
 /// `0.6 ū_a`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SeekTranslationGains {
@@ -139,7 +139,7 @@ impl SeekTranslationGains {
         })
     }
 
-    /// SPEC defaults for attackers with input bound `attacker_max_accel_mps2` (ū_a):
+    /// Documented defaults (`docs/paper_map.md`) for attackers with input bound `attacker_max_accel_mps2` (ū_a):
     /// `k1 = 0.02`, `k2 = 0.1`, `c1 = c2 = 0.6 ū_a` ([CODE] `kDFphir`, `kDFphiv`).
     pub fn spec_default(attacker_max_accel_mps2: f64) -> Result<Self, ParamError> {
         let cap = 0.6 * positive("attacker_max_accel_mps2", attacker_max_accel_mps2)?;
@@ -161,7 +161,7 @@ pub fn seek_translation_accel(
         + saturate(-gains.k2 * (v - target_velocity_mps) - drag_accel(v, drag_coeff), gains.c2_max_mps2)
 }
 
-/// Gains of the attitude regulator (SPEC: `K = 0.05`, `D = 0.35`, `|ω̇| ≤ 0.03 rad/s²`).
+/// Gains of the attitude regulator (`docs/paper_map.md`: `K = 0.05`, `D = 0.35`, `|ω̇| ≤ 0.03 rad/s²`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AttitudeGains {
     /// Stiffness K on `sign(q_e.w) vec(q_e)`, 1/s².
@@ -184,7 +184,7 @@ impl AttitudeGains {
 }
 
 impl Default for AttitudeGains {
-    /// SPEC defaults: `K = 0.05`, `D = 0.35`, `|ω̇| ≤ 0.03 rad/s²`.
+    /// Documented defaults (`docs/paper_map.md`): `K = 0.05`, `D = 0.35`, `|ω̇| ≤ 0.03 rad/s²`.
     fn default() -> Self {
         Self { stiffness_k: 0.05, damping_d: 0.35, max_angular_accel_radps2: 0.03 }
     }

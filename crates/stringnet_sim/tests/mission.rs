@@ -11,7 +11,7 @@ use stringnet_sim::recorder::Recorder;
 use stringnet_sim::scenario::{BUNDLED, Scenario, load_scenario};
 use stringnet_sim::world::NetState;
 
-/// Defender–defender safety distance [m]: the authors' `rhoD_safe` (digest §11.2).
+/// Defender–defender safety distance [m]: the authors' `rhoD_safe` (`docs/paper_map.md`).
 const DEFENDER_SAFETY_M: f64 = 4.02;
 
 /// `|v| < v̄` holds exactly in the dynamics; at full thrust for tens of seconds `tanh(λ0 t)` rounds
