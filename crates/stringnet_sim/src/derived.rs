@@ -10,13 +10,13 @@ use crate::scenario::Scenario;
 use crate::tracking::{EnclosingPd, FiniteTimeTracker};
 use crate::virtual_body::{AttitudeGains, SeekTranslationGains};
 use stringnet_math::Vec3;
-use stringnet_math::avoidance::AvoidanceParams;
+use stringnet_math::avoidance::{AvoidanceParams, DEFENDER_MIN_SEPARATION_M};
 use stringnet_math::dynamics::{AgentLimits, TimeStep};
 use stringnet_math::formation::{Formations, formations};
 use stringnet_math::gathering::{
     GatheringError, GatheringPlan, GatheringProblem, GatheringSettings, plan_gathering,
 };
-use stringnet_math::min_defenders::largest_admissible_team;
+use stringnet_math::min_defenders::{largest_admissible_team, largest_gatherable_team};
 
 /// The fastest a morphing slot may move, as a fraction of the defenders' terminal speed
 /// (`docs/paper_map.md`, "Condition 1 through the morph").
@@ -72,10 +72,23 @@ impl Derived {
         let max_edge_m = cfg.stringnet.max_edge_m;
         let team_size = largest_admissible_team(scenario.n_defenders(), scenario.rho_sn_m, max_edge_m)
             .unwrap_or(scenario.n_defenders());
-        let unit = formations(team_size, scenario.rho_sn_m, 1.0)?;
-        let k_pl =
-            (cfg.stringnet.max_edge_m - cfg.stringnet.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
-        let formations = unit.with_k_pl(k_pl)?;
+        let margin_m = cfg.stringnet.plane_edge_margin_m;
+        let simulation_formations = |n: usize| -> Result<Formations, MissionError> {
+            let unit = formations(n, scenario.rho_sn_m, 1.0)?;
+            let k_pl = (max_edge_m - margin_m) / unit.hemisphere_max_edge_m();
+            Ok(unit.with_k_pl(k_pl)?)
+        };
+        let mut formations = simulation_formations(team_size)?;
+        // Slots closer than two defenders may sit (16 sizes in 346..=500 at the default ratio):
+        // the net is formed by the largest team whose slots are spread enough, the rest are
+        // reserves (docs/paper_map.md, "Gathering cannot deadlock").
+        let mut team_size = team_size;
+        if formations.min_slot_separation_m() <= DEFENDER_MIN_SEPARATION_M
+            && let Some(m) = largest_gatherable_team(team_size, scenario.rho_sn_m, max_edge_m, margin_m)
+        {
+            team_size = m;
+            formations = simulation_formations(m)?;
+        }
         let longest_sphere_edge_m = formations.sphere_max_edge_m();
         let planning_limits = scenario.defender_limits.scaled_accel(cfg.gathering.planning_margin)?;
         let k0 = FiniteTimeTracker::gain_rule_k0(
