@@ -46,6 +46,8 @@ enum Command {
     Sweep(commands::sweep::Args),
     /// Join the finished shards of one sweep into the table an unsharded sweep writes.
     Merge(commands::merge::Args),
+    /// Continue a run from the checkpoint.json that `run --checkpoint-at` wrote.
+    Resume(commands::resume::Args),
 }
 
 fn main() -> ExitCode {
@@ -64,6 +66,7 @@ fn main() -> ExitCode {
         Command::Replay(a) => commands::replay::run(a),
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Merge(a) => commands::merge::run(a),
+        Command::Resume(a) => commands::resume::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,8 +3,11 @@
 
 pub mod agent;
 pub mod attackers;
+pub mod checkpoint;
+pub mod derived;
 pub mod mission;
 pub mod net_contact;
+pub mod outcome;
 pub mod perception;
 pub mod phases;
 pub mod recorder;
@@ -12,6 +15,7 @@ pub mod sampling;
 pub mod scenario;
 pub mod scenario_error;
 pub mod sweep;
+pub mod team;
 pub mod tracking;
 pub mod virtual_body;
 pub mod world;

@@ -1,48 +1,38 @@
-//! Observers of a run that produce its outputs (SPEC "What a run writes"): `summary.json`,
+//! Observers of a run that produce its outputs (`docs/paper_map.md`, "What a run writes"): `summary.json`,
 //! `trajectory.csv`, `net.json` and `events.json`, as bytes. Writing them to disk (atomically) is
 //! the caller's job. Same scenario and seed → identical bytes, except `wall_time_s`.
 
 use crate::mission::{Event, Mission, Outcome, StepReport};
-use crate::phases::PhaseName;
+use crate::outcome::AttackerFate;
+use crate::phases;
 use crate::sampling::SampleSchedule;
+use crate::team::PhaseTimes;
+use crate::team::TeamId;
 use crate::world::NetState;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use stringnet_math::{Quat, Vec3};
 
 /// The CSV header of `trajectory.csv`.
 pub const TRAJECTORY_HEADER: &str = "t,phase,role,id,x,y,z,vx,vy,vz,ux,uy,uz,qw,qx,qy,qz\n";
 
-/// One interval of `net.json`: the attached net between two times.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One interval of `net.json`: a team's attached net between two times.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NetInterval {
     /// Start [s].
     pub t_from: f64,
-    /// End [s] (the run's end for the last interval).
+    /// End [s] (the run's end for a team's last interval).
     pub t_to: f64,
+    /// The team whose net it is.
+    pub team: TeamId,
     /// none, open or closed.
     pub state: NetState,
     /// Edges by defender id.
     pub edges: Vec<[usize; 2]>,
     /// Faces by defender id.
     pub faces: Vec<[usize; 3]>,
-}
-
-/// Entry times [s] of each phase (`null` for a phase never entered).
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct PhaseTimes {
-    /// Gathering (0).
-    pub gathering: Option<f64>,
-    /// Seeking.
-    pub seeking: Option<f64>,
-    /// Enclosing.
-    pub enclosing: Option<f64>,
-    /// The closed net attached.
-    pub closed: Option<f64>,
-    /// Herding.
-    pub herding: Option<f64>,
-    /// The run ended.
-    pub done: Option<f64>,
+    /// The attackers this closed net holds (empty while open).
+    pub attackers: Vec<usize>,
 }
 
 /// The files of a finished run.
@@ -58,14 +48,15 @@ pub struct RunFiles {
     pub events_json: String,
 }
 
-/// Records a run step by step.
-#[derive(Debug, Clone)]
+/// Records a run step by step (serialisable, so that a checkpoint carries what it has recorded).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Recorder {
     trajectory: Option<String>,
     schedule: SampleSchedule,
     events: Vec<Event>,
     nets: Vec<NetInterval>,
-    phase_times: PhaseTimes,
+    /// Index in `nets` of each team's current interval.
+    current_net: Vec<usize>,
 }
 
 impl Recorder {
@@ -76,14 +67,21 @@ impl Recorder {
             trajectory: trajectory.then(|| String::from(TRAJECTORY_HEADER)),
             schedule: SampleSchedule::new(&mission.scenario.config.time),
             events: Vec::new(),
-            nets: vec![NetInterval {
-                t_from: 0.0,
-                t_to: 0.0,
-                state: NetState::None,
-                edges: Vec::new(),
-                faces: Vec::new(),
-            }],
-            phase_times: PhaseTimes { gathering: Some(0.0), ..PhaseTimes::default() },
+            nets: mission
+                .world
+                .teams
+                .iter()
+                .map(|t| NetInterval {
+                    t_from: 0.0,
+                    t_to: 0.0,
+                    team: t.id,
+                    state: NetState::None,
+                    edges: Vec::new(),
+                    faces: Vec::new(),
+                    attackers: Vec::new(),
+                })
+                .collect(),
+            current_net: (0..mission.world.teams.len()).collect(),
         };
         rec.sample(mission);
         rec
@@ -92,37 +90,32 @@ impl Recorder {
     /// Observes one step's result.
     pub fn observe(&mut self, mission: &Mission, report: &StepReport) {
         for e in &report.events {
-            match e {
-                Event::PhaseChanged { t_s: t, to, .. } => match to {
-                    PhaseName::Seeking => self.phase_times.seeking = Some(*t),
-                    PhaseName::Enclosing => self.phase_times.enclosing = Some(*t),
-                    PhaseName::Herding => self.phase_times.herding = Some(*t),
-                    PhaseName::Gathering | PhaseName::Done => {}
-                },
-                Event::NetAttached { t_s: t, state, .. } => {
-                    let t = *t;
-                    if *state == NetState::Closed {
-                        self.phase_times.closed = Some(t);
-                    }
-                    if let Some(last) = self.nets.last_mut() {
-                        last.t_to = t;
-                    }
-                    let topo = &mission.world.net.topology;
-                    self.nets.push(NetInterval {
-                        t_from: t,
-                        t_to: t,
-                        state: *state,
-                        edges: topo.edges.clone(),
-                        faces: topo.faces.clone(),
-                    });
+            if let Event::NetAttached { t_s: t, team, state, .. } = e
+                && let (Some(tm), Some(current)) =
+                    (mission.world.teams.get(team.0), self.current_net.get_mut(team.0))
+            {
+                if let Some(last) = self.nets.get_mut(*current) {
+                    last.t_to = *t;
                 }
-                Event::Finished { .. } => self.phase_times.done = Some(mission.world.t_s),
-                _ => {}
+                *current = self.nets.len();
+                let topo = &tm.net.topology;
+                let attackers = if *state == NetState::Closed { tm.enclosed.clone() } else { Vec::new() };
+                self.nets.push(NetInterval {
+                    t_from: *t,
+                    t_to: *t,
+                    team: *team,
+                    state: *state,
+                    edges: topo.edges.clone(),
+                    faces: topo.faces.clone(),
+                    attackers,
+                });
             }
         }
         self.events.extend(report.events.iter().cloned());
-        if let Some(last) = self.nets.last_mut() {
-            last.t_to = mission.world.t_s;
+        for &k in &self.current_net {
+            if let Some(interval) = self.nets.get_mut(k) {
+                interval.t_to = mission.world.t_s;
+            }
         }
         if self.schedule.is_due(mission.world.steps, report.finished.is_some()) {
             self.sample(mission);
@@ -132,7 +125,7 @@ impl Recorder {
     fn sample(&mut self, mission: &Mission) {
         let Some(csv) = self.trajectory.as_mut() else { return };
         let w = &mission.world;
-        let phase = w.phase.name().as_str();
+        let phase = mission.phase_name().as_str();
         let t = w.t_s;
         for (id, (a, u)) in w.attackers.iter().zip(&w.attacker_inputs_mps2).enumerate() {
             row(csv, t, phase, "attacker", id, a.position_m, a.velocity_mps, *u, None);
@@ -140,23 +133,26 @@ impl Recorder {
         for (id, (d, u)) in w.defenders.iter().zip(&w.defender_inputs_mps2).enumerate() {
             row(csv, t, phase, "defender", id, d.position_m, d.velocity_mps, *u, None);
         }
-        let c = mission.formation_centre();
-        row(
-            csv,
-            t,
-            phase,
-            "centre",
-            0,
-            c.position_m,
-            c.velocity_mps,
-            c.accel_cmd_mps2,
-            Some(c.world_from_body),
-        );
+        for team in &w.teams {
+            let c = phases::centre(team);
+            row(
+                csv,
+                t,
+                phase,
+                "centre",
+                team.id.0,
+                c.position_m,
+                c.velocity_mps,
+                c.accel_cmd_mps2,
+                Some(c.world_from_body),
+            );
+        }
     }
 
     /// The run's files. `wall_time_s` is the only value that differs between identical runs.
     pub fn finish(self, mission: &Mission, outcome: Outcome, wall_time_s: f64) -> RunFiles {
-        let summary = summary(mission, outcome, wall_time_s, &self.phase_times);
+        let phase_times = PhaseTimes::first_of(mission.world.teams.iter().map(|t| &t.phase_times));
+        let summary = summary(mission, outcome, wall_time_s, &phase_times);
         RunFiles {
             summary_json: to_json(&summary),
             trajectory_csv: self.trajectory.unwrap_or_else(|| String::from(TRAJECTORY_HEADER)),
@@ -207,7 +203,9 @@ struct Summary<'a> {
     outcome: &'static str,
     flags: Vec<&'static str>,
     phase_times: &'a PhaseTimes,
-    min_attacker_distance_to_p_m: f64,
+    attackers: &'a [AttackerFate],
+    teams: Vec<TeamSummary<'a>>,
+    min_attacker_gap_to_p_m: f64,
     max_attached_edge_m: f64,
     max_edge_limit_m: f64,
     rho_sn_m: f64,
@@ -217,17 +215,28 @@ struct Summary<'a> {
     min_defenders: usize,
     min_defender_separation_m: f64,
     net_contacts: u64,
+    net_contact_steps: u64,
     edge_violations: u64,
-    attackers_enclosed_at_closure: usize,
+    warnings: u64,
     max_defender_input_mps2: f64,
     max_attacker_input_mps2: f64,
     max_defender_speed_mps: f64,
     max_attacker_speed_mps: f64,
-    gathering: GatheringSummary,
+    gathering: Option<GatheringSummary>,
     steps: u64,
     sim_time_s: f64,
     wall_time_s: f64,
     scenario: &'a crate::scenario::ScenarioConfig,
+}
+
+/// One team in `summary.json`: its defenders, the attackers it enclosed and its phase times.
+#[derive(Debug, Serialize)]
+struct TeamSummary<'a> {
+    id: TeamId,
+    defenders: &'a [usize],
+    reserves: &'a [usize],
+    attackers: &'a [usize],
+    phase_times: &'a PhaseTimes,
 }
 
 /// The gathering plan's headline numbers.
@@ -249,9 +258,9 @@ fn summary<'a>(
     let w = &mission.world;
     let m = &w.metrics;
     let s = &mission.scenario;
-    let plan = &mission.derived.plan;
+    let plan = mission.world.teams.first().and_then(|t| t.plan.as_ref());
     let mut flags = Vec::new();
-    if mission.derived.gathering_infeasible {
+    if w.gathering_infeasible {
         flags.push("gathering_infeasible");
     }
     Summary {
@@ -262,7 +271,19 @@ fn summary<'a>(
         outcome: outcome.as_str(),
         flags,
         phase_times,
-        min_attacker_distance_to_p_m: m.min_attacker_distance_to_p_m,
+        attackers: &w.fates,
+        teams: w
+            .teams
+            .iter()
+            .map(|t| TeamSummary {
+                id: t.id,
+                defenders: &t.members,
+                reserves: &t.reserves,
+                attackers: &t.enclosed,
+                phase_times: &t.phase_times,
+            })
+            .collect(),
+        min_attacker_gap_to_p_m: m.min_attacker_gap_to_p_m,
         max_attached_edge_m: m.max_attached_edge_m,
         max_edge_limit_m: s.config.stringnet.max_edge_m,
         rho_sn_m: s.rho_sn_m,
@@ -272,19 +293,20 @@ fn summary<'a>(
         min_defenders: s.min_defenders,
         min_defender_separation_m: m.min_defender_separation_m,
         net_contacts: m.net_contacts,
+        net_contact_steps: m.net_contact_steps,
         edge_violations: m.edge_violations,
-        attackers_enclosed_at_closure: w.enclosed_at_closure.iter().filter(|e| **e).count(),
+        warnings: m.warnings,
         max_defender_input_mps2: m.max_defender_input_mps2,
         max_attacker_input_mps2: m.max_attacker_input_mps2,
         max_defender_speed_mps: m.max_defender_speed_mps,
         max_attacker_speed_mps: m.max_attacker_speed_mps,
-        gathering: GatheringSummary {
+        gathering: plan.map(|plan| GatheringSummary {
             centre_m: plan.centre_m.to_array(),
             gamma_m: plan.gamma_m,
             latest_arrival_s: plan.latest_arrival_s,
             attackers_arrival_s: plan.attackers_arrival_s,
             lead_s: plan.lead_s,
-        },
+        }),
         steps: w.steps,
         sim_time_s: w.t_s,
         wall_time_s,

@@ -6,7 +6,7 @@
 use crate::scenario::TimeConfig;
 
 /// The sampling schedule of a run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct SampleSchedule {
     every_steps: u64,
 }

@@ -4,13 +4,15 @@
 //! byte-identical outputs for the same seed.
 
 use stringnet_math::Vec3;
+use stringnet_math::avoidance::DEFENDER_MIN_SEPARATION_M;
 use stringnet_math::geometry::{point_crosses_moving_triangle, point_inside_closed_net};
 use stringnet_sim::mission::{Event, Mission, Outcome};
+use stringnet_sim::outcome::{AttackerFate, Fate};
 use stringnet_sim::recorder::Recorder;
 use stringnet_sim::scenario::{BUNDLED, Scenario, load_scenario};
 use stringnet_sim::world::NetState;
 
-/// Defender–defender safety distance [m]: the authors' `rhoD_safe` (digest §11.2).
+/// Defender–defender safety distance [m]: the authors' `rhoD_safe` (`docs/paper_map.md`).
 const DEFENDER_SAFETY_M: f64 = 4.02;
 
 /// `|v| < v̄` holds exactly in the dynamics; at full thrust for tens of seconds `tanh(λ0 t)` rounds
@@ -22,9 +24,10 @@ struct Checked {
     outcome: Outcome,
     violations: Vec<String>,
     contacts: u64,
-    enclosed_at_closure: Vec<bool>,
+    fates: Vec<AttackerFate>,
     in_safe_area_at_end: Vec<bool>,
     gathering_infeasible: bool,
+    min_gap_to_p_m: f64,
 }
 
 fn run_checked(name: &str) -> Checked {
@@ -39,10 +42,18 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
         (mission.scenario.defender_limits.max_speed_mps(), mission.scenario.attacker_limits.max_speed_mps());
     let p = Vec3::from_array(cfg.protected_area.centre_m);
     let limit = cfg.stringnet.max_edge_m;
+    // Teams whose slots are closer than the authors' safety distance (N ≳ 150 at the default
+    // ratio) keep the fitted avoidance's R_min instead (docs/paper_map.md, "Mission structure").
+    let safety_m = if mission.derived.formations.min_slot_separation_m() < DEFENDER_SAFETY_M + 1.0 {
+        DEFENDER_MIN_SEPARATION_M
+    } else {
+        DEFENDER_SAFETY_M
+    };
     let mut violations = Vec::new();
     let mut prev_attackers: Vec<Vec3> = mission.world.attackers.iter().map(|a| a.position_m).collect();
     let mut prev_defenders: Vec<Vec3> = mission.world.defenders.iter().map(|d| d.position_m).collect();
-    let mut prev_net_state = NetState::None;
+    let mut prev_net_states: Vec<NetState> = mission.world.teams.iter().map(|t| t.net.state).collect();
+    let s_centre = Vec3::from_array(cfg.safe_area.centre_m);
     let outcome = mission.run(|m, report| {
         let w = &m.world;
         let t = w.t_s;
@@ -72,36 +83,61 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
         }
         for (j, a) in w.defenders.iter().enumerate() {
             for (k, b) in w.defenders.iter().enumerate().skip(j + 1) {
-                if a.position_m.distance(b.position_m) < DEFENDER_SAFETY_M {
-                    fail(format!("defenders {j} and {k} closer than {DEFENDER_SAFETY_M} m"));
+                if a.position_m.distance(b.position_m) < safety_m {
+                    fail(format!("defenders {j} and {k} closer than {safety_m} m"));
                 }
             }
         }
         let corners: Vec<Vec3> = w.defenders.iter().map(|d| d.position_m).collect();
-        for e in &w.net.topology.edges {
-            let length = corners[e[0]].distance(corners[e[1]]);
-            if length >= limit {
-                fail(format!("attached edge {e:?} is {length:.2} m ≥ R̄_sb"));
+        for (k, team) in w.teams.iter().enumerate() {
+            let net = &team.net;
+            for e in &net.topology.edges {
+                let length = corners[e[0]].distance(corners[e[1]]);
+                if length >= limit {
+                    fail(format!("team {k}: attached edge {e:?} is {length:.2} m ≥ R̄_sb"));
+                }
             }
-        }
-        // No attacker through an attached face over this step, in the face's moving frame
-        // (skipped on the step a net attaches: the net did not exist at the step's start).
-        if w.net.state != NetState::None && w.net.state == prev_net_state {
-            for (i, a) in w.attackers.iter().enumerate() {
-                for f in &w.net.topology.faces {
-                    let tri0 = f.map(|l| prev_defenders[l]);
-                    let tri1 = f.map(|l| corners[l]);
-                    if point_crosses_moving_triangle(prev_attackers[i], a.position_m, tri0, tri1).is_some() {
-                        fail(format!("attacker {i} crossed face {f:?}"));
+            // No attacker through an attached face over this step, in the face's moving frame
+            // (skipped on the step a net attaches: the net did not exist at the step's start).
+            if net.state != NetState::None && Some(&net.state) == prev_net_states.get(k) {
+                for (i, a) in w.attackers.iter().enumerate() {
+                    for f in &net.topology.faces {
+                        let tri0 = f.map(|l| prev_defenders[l]);
+                        let tri1 = f.map(|l| corners[l]);
+                        if point_crosses_moving_triangle(prev_attackers[i], a.position_m, tri0, tri1)
+                            .is_some()
+                        {
+                            fail(format!("attacker {i} crossed face {f:?} of team {k}"));
+                        }
                     }
                 }
             }
+            if net.state == NetState::Closed {
+                for &i in &team.enclosed {
+                    let inside =
+                        point_inside_closed_net(w.attackers[i].position_m, &corners, &net.topology.faces);
+                    if !inside {
+                        fail(format!("attacker {i} enclosed by team {k} is outside its closed net"));
+                    }
+                }
+            }
+            // State consistency: members and reserves partition the team's defenders, slots are a
+            // permutation.
+            let mut slots = team.slot_of_member.clone();
+            slots.sort_unstable();
+            if slots != (0..team.members.len()).collect::<Vec<_>>() {
+                fail(format!("team {k}: slot assignment is not a permutation"));
+            }
         }
-        if w.net.state == NetState::Closed {
-            for (i, a) in w.attackers.iter().enumerate() {
-                let enclosed = w.enclosed_at_closure.get(i).copied().unwrap_or(false);
-                if enclosed && !point_inside_closed_net(a.position_m, &corners, &w.net.topology.faces) {
-                    fail(format!("enclosed attacker {i} outside the closed net"));
+        // Fates agree with the state: a herded attacker is in S and held by the team named.
+        for (i, f) in w.fates.iter().enumerate() {
+            if f.id != i {
+                fail(format!("fate {i} names attacker {}", f.id));
+            }
+            if f.fate == Fate::Herded {
+                let held = f.team.and_then(|t| w.teams.get(t.0)).is_some_and(|t| t.enclosed.contains(&i));
+                if !held || w.attackers[i].position_m.distance(s_centre) >= cfg.safe_area.radius_m {
+                    fail(format!("attacker {i} is herded but not in S inside its team's net"));
                 }
             }
         }
@@ -112,21 +148,22 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
         }
         prev_attackers = w.attackers.iter().map(|a| a.position_m).collect();
         prev_defenders = corners;
-        prev_net_state = w.net.state;
+        prev_net_states = w.teams.iter().map(|t| t.net.state).collect();
     });
     let s = Vec3::from_array(cfg.safe_area.centre_m);
     Checked {
         outcome,
         violations,
         contacts: mission.world.metrics.net_contacts,
-        enclosed_at_closure: mission.world.enclosed_at_closure.clone(),
+        fates: mission.world.fates.clone(),
         in_safe_area_at_end: mission
             .world
             .attackers
             .iter()
             .map(|a| a.position_m.distance(s) < cfg.safe_area.radius_m)
             .collect(),
-        gathering_infeasible: mission.derived.gathering_infeasible,
+        gathering_infeasible: mission.world.gathering_infeasible,
+        min_gap_to_p_m: mission.world.metrics.min_attacker_gap_to_p_m,
     }
 }
 
@@ -134,7 +171,7 @@ fn assert_herded_cleanly(name: &str) -> Checked {
     let c = run_checked(name);
     assert!(c.violations.is_empty(), "{name}: invariants violated:\n{}", c.violations.join("\n"));
     assert_eq!(c.outcome, Outcome::Herded, "{name}");
-    assert!(c.enclosed_at_closure.iter().all(|e| *e), "{name}: not all enclosed at closure");
+    assert!(c.fates.iter().all(|f| f.fate == Fate::Herded), "{name}: not every attacker herded");
     assert!(c.in_safe_area_at_end.iter().all(|e| *e), "{name}: not all inside S at the end");
     c
 }
@@ -178,6 +215,60 @@ fn twelve_defenders_herd_four_attackers() {
 }
 
 #[test]
+fn s_behind_p_is_herded_around_p() {
+    // issue 9: with S on the far side of P the closed net was driven straight through P.
+    let c = assert_herded_cleanly("s-behind-p");
+    assert!(c.min_gap_to_p_m > 10.0, "closest approach to P {} m", c.min_gap_to_p_m);
+}
+
+#[test]
+fn minimum_team_is_herded_with_condition_1_at_every_step() {
+    let scenario = load_scenario("minimum-team").expect("bundled");
+    assert_eq!(scenario.n_defenders(), scenario.min_defenders, "the fewest the validator accepts");
+    assert_herded_cleanly("minimum-team");
+}
+
+#[test]
+fn swarm_beyond_sensing_range_is_waited_for_then_herded() {
+    // issue 9: a swarm outside the sensing range at t = 0 was refused.
+    let mission = Mission::new(load_scenario("beyond-sensing").expect("bundled")).expect("accepted");
+    assert!(!mission.world.swarm_sensed, "no attacker may be sensed at t = 0");
+    assert!(mission.world.teams[0].plan.is_none(), "no gathering plan before the swarm is sensed");
+    assert_herded_cleanly("beyond-sensing");
+}
+
+#[test]
+fn a_team_whose_sphere_breaks_condition_1_keeps_reserves() {
+    // 13 defenders at the default ratio: R_rel(13) ρ_sn ≥ R̄_sb, so the net is formed by 12.
+    let mut text = BUNDLED[0].1.to_owned();
+    let start = text.find("[defenders]").expect("section");
+    let from = start + text[start..].find("positions_m = [").expect("positions");
+    let to = from + text[from..].find("\n]\n").expect("end") + 3;
+    let positions: String =
+        (0..13).map(|k| format!("  [{}.0, {}.0, 20.0],\n", 45 + 15 * (k / 4), -25 + 15 * (k % 4))).collect();
+    text.replace_range(from..to, &format!("positions_m = [\n{positions}]\n"));
+    let scenario = Scenario::from_toml("thirteen", &text).expect("13 defenders are accepted");
+    let mission = Mission::new(scenario.clone()).expect("mission");
+    let team = &mission.world.teams[0];
+    assert_eq!((team.members.len(), team.reserves.len()), (12, 1));
+    let c = run_checked_scenario(scenario);
+    assert!(c.violations.is_empty(), "{}", c.violations.join("\n"));
+    assert_eq!(c.outcome, Outcome::Herded);
+}
+
+#[test]
+#[ignore = "large team, release only: run by .ci/run with --ignored"]
+fn large_100v50_is_herded() {
+    assert_herded_cleanly("large-100v50");
+}
+
+#[test]
+#[ignore = "large team, release only: run by .ci/run with --ignored"]
+fn large_200v100_is_herded() {
+    assert_herded_cleanly("large-200v100");
+}
+
+#[test]
 fn every_bundled_scenario_has_a_test() {
     let tested = [
         "default",
@@ -187,6 +278,11 @@ fn every_bundled_scenario_has_a_test() {
         "head-on",
         "close-start",
         "twelve-vs-four",
+        "s-behind-p",
+        "minimum-team",
+        "beyond-sensing",
+        "large-100v50",
+        "large-200v100",
     ];
     let bundled: Vec<&str> = BUNDLED.iter().map(|(n, _)| *n).collect();
     assert_eq!(bundled, tested);

@@ -6,6 +6,7 @@ pub mod formation;
 pub mod merge;
 pub mod min_defenders;
 pub mod replay;
+pub mod resume;
 pub mod run;
 pub mod sweep;
 pub mod table;

@@ -16,7 +16,7 @@ use stringnet_sim::phases::PhaseName;
 const PATH_SAMPLE_S: f64 = 1.0;
 
 /// The state drawn in one panel.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct Panel {
     title: String,
     defenders_m: Vec<Vec3>,
@@ -26,8 +26,8 @@ struct Panel {
     path_len: usize,
 }
 
-/// Collects paths and the four panel states while a mission runs.
-#[derive(Debug, Clone)]
+/// Collects paths and the four panel states while a mission runs (serialisable, for checkpoints).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SnapshotCollector {
     attacker_paths: Vec<Vec<Vec3>>,
     defender_paths: Vec<Vec<Vec3>>,
@@ -66,8 +66,9 @@ impl SnapshotCollector {
             title,
             defenders_m: w.defenders.iter().map(|d| d.position_m).collect(),
             attackers_m: w.attackers.iter().map(|a| a.position_m).collect(),
-            edges: w.net.topology.edges.clone(),
-            faces: w.net.topology.faces.clone(),
+            // Every team's net, by defender id (several nets draw as one set of edges and faces).
+            edges: w.teams.iter().flat_map(|t| t.net.topology.edges.iter().copied()).collect(),
+            faces: w.teams.iter().flat_map(|t| t.net.topology.faces.iter().copied()).collect(),
             path_len: self.attacker_paths.first().map_or(0, Vec::len),
         });
     }
