@@ -314,7 +314,7 @@ impl LearningWorld {
         let terminal = match self.outcome {
             Some(Outcome::Breached) => Terminal::AttackersWon,
             Some(Outcome::Herded) => Terminal::DefendersWon,
-            Some(Outcome::NotAllEnclosed | Outcome::Timeout | Outcome::NonFinite) | None => Terminal::None,
+            Some(Outcome::Timeout | Outcome::NonFinite) | None => Terminal::None,
         };
         let attackers_learn = self.settings.learner == Learner::Attackers;
         let rewards = step_rewards(attackers_learn, n, &self.gaps_before_m, &self.gaps_after_m, terminal);
@@ -343,11 +343,13 @@ impl LearningWorld {
             Learner::Attackers => (&attackers, &defenders),
             Learner::Defenders => (&defenders, &attackers),
         };
+        let faces: Vec<[usize; 3]> =
+            w.teams.iter().flat_map(|t| t.net.topology.faces.iter().copied()).collect();
         let view = SideView {
             own,
             other,
             net_corners_m: &defenders,
-            net_faces: &w.net.topology.faces,
+            net_faces: &faces,
             protected_centre_m: Vec3::from_array(cfg.protected_area.centre_m),
             safe_centre_m: Vec3::from_array(cfg.safe_area.centre_m),
         };
@@ -388,7 +390,8 @@ pub fn dominance_inputs(
         attacker_max_speed_mps: scenario.attacker_limits.max_speed_mps(),
         defender_planning_accel_mps2: c.gathering.planning_margin * c.defenders.max_accel_mps2,
         drag_coeff: c.drag_coeff,
-        protected_radius_m: c.protected_area.radius_m,
+        // The paper's definition: centres anywhere farther than ρ_p from P.
+        min_centre_distance_m: c.protected_area.radius_m,
         // The slots lie within k_pl ρ_sn; a hair more absorbs their rounding.
         plane_radius_m: k_pl * scenario.rho_sn_m * (1.0 + 1e-12),
         tolerance_m,

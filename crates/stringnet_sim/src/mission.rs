@@ -285,12 +285,7 @@ impl Mission {
         }
         Ok(Mission {
             policy: scenario.attacker_model.build(scenario.attacker_limits, &starts),
-            contacts: vec![
-                NetContactResolver::new(
-                    NetContactParams::default().with_protected_centre(derived.protected_centre_m)
-                );
-                world.teams.len()
-            ],
+            contacts: vec![NetContactResolver::new(NetContactParams::default()); world.teams.len()],
             defender_override: None,
             scratch: Scratch::default(),
             scenario,

@@ -23,14 +23,6 @@
 //! last pass (never seen in the tests), the attacker is carried with the face point it was nearest
 //! at the start of the step and the case is counted in [`ContactSummary::unresolved`].
 //!
-//! **Never pushed into P** ([`NetContactParams::with_protected_centre`]): with `ĥ` the unit
-//! vector from the contact point to P's centre and `v_own` the attacker's integrated velocity,
-//! a face whose point moves toward P faster than `max(v_own·ĥ, 0)` and whose resolution would give
-//! the attacker more than that toward P yields: the attacker keeps its own motion (so its speed
-//! toward P stays its own) and that face is not tested again for it in this step; the case is
-//! counted in [`ContactSummary::yielded`]. A face at rest or moving away from P never yields,
-//! so a net that is not driven at P stays impenetrable.
-//!
 //! Edges are the borders of the faces: the crossing test counts a path through an edge or a
 //! corner of a face (closed triangle). A string edge that borders no face is not a barrier for a
 //! point attacker (it is crossed only on a set of measure zero).
@@ -79,8 +71,7 @@ pub struct ContactEvent {
     pub attacker: usize,
     /// Index of the face in [`NetStep::faces`].
     pub face: usize,
-    /// Where the attacker was put [m; world], `skin_m` off the face (its own position when the
-    /// face yielded).
+    /// Where the attacker was put [m; world], `skin_m` off the face.
     pub point_m: Vec3,
     /// `true` when this attacker had no contact in the previous `onset_gap_steps` steps: the
     /// start of a contact episode (an attacker pushing on the net touches it every few steps).
@@ -97,9 +88,6 @@ pub struct ContactSummary {
     /// Attackers whose motion still crossed a face after [`MAX_PASSES`] passes and were carried
     /// with the net instead.
     pub unresolved: usize,
-    /// Contacts where the face would have pushed the attacker toward P faster than it flies
-    /// itself, and yielded instead (only with a protected centre set).
-    pub yielded: usize,
 }
 
 /// Checked parameters of the contact resolver.
@@ -107,7 +95,6 @@ pub struct ContactSummary {
 pub struct NetContactParams {
     skin_m: f64,
     onset_gap_steps: u32,
-    protected_centre_m: Option<Vec3>,
 }
 
 impl NetContactParams {
@@ -115,29 +102,18 @@ impl NetContactParams {
     /// (default 1e-3 m, far below any physical scale yet far above round-off at 1 km);
     /// `onset_gap_steps`: contact-free steps that separate two contact episodes (default 10).
     pub fn new(skin_m: f64, onset_gap_steps: u32) -> Result<Self, ParamError> {
-        Ok(Self { skin_m: positive("skin_m", skin_m)?, onset_gap_steps, protected_centre_m: None })
-    }
-
-    /// The same parameters with P's centre [m; world]: no contact pushes an attacker toward it
-    /// faster than the attacker flies itself (module docs). Without it (the default) no cap.
-    pub fn with_protected_centre(self, protected_centre_m: Vec3) -> Self {
-        Self { protected_centre_m: Some(protected_centre_m), ..self }
+        Ok(Self { skin_m: positive("skin_m", skin_m)?, onset_gap_steps })
     }
 
     /// Offset of a stopped attacker from the face, m.
     pub fn skin_m(&self) -> f64 {
         self.skin_m
     }
-
-    /// P's centre, if the cap toward it is on [m; world].
-    pub fn protected_centre_m(&self) -> Option<Vec3> {
-        self.protected_centre_m
-    }
 }
 
 impl Default for NetContactParams {
     fn default() -> Self {
-        Self { skin_m: 1e-3, onset_gap_steps: 10, protected_centre_m: None }
+        Self { skin_m: 1e-3, onset_gap_steps: 10 }
     }
 }
 
@@ -281,9 +257,6 @@ impl NetContactResolver {
         let Some((net_c, net_r)) = net_sphere else { return };
         let skin = self.params.skin_m;
         let mut last_face = None;
-        // The attacker's own velocity at the end of the step, before any resolution.
-        let own_v1 = velocities_mps[i];
-        let mut yielded_faces = [usize::MAX; MAX_PASSES];
         for pass in 0..MAX_PASSES {
             let p1 = positions_m[i];
             let seg_c = 0.5 * (p0 + p1);
@@ -291,7 +264,7 @@ impl NetContactResolver {
             if seg_c.distance(net_c) > seg_r + net_r {
                 return;
             }
-            let Some((f, hit)) = self.earliest_crossing(net, p0, p1, seg_c, seg_r, &yielded_faces) else {
+            let Some((f, hit)) = self.earliest_crossing(net, p0, p1, seg_c, seg_r) else {
                 return;
             };
             let Some((tri0, tri1)) = face_corners(net, net.faces[f]) else { return };
@@ -312,20 +285,8 @@ impl NetContactResolver {
             if rel_n * hit.from_side < 0.0 {
                 v_new -= rel_n * n_hat;
             }
-            // A face moving toward P that would push the attacker toward P faster than it flies
-            // itself yields: the attacker keeps its own motion and that face is not tested again.
-            let yields = self.params.protected_centre_m.is_some_and(|c_p| {
-                let to_p = (c_p - x1).normalize_or_zero();
-                let own = own_v1.dot(to_p).max(0.0);
-                v_face.dot(to_p) > own && v_new.dot(to_p) > own
-            });
-            if yields {
-                yielded_faces[pass] = f;
-                summary.yielded += 1;
-            } else {
-                positions_m[i] = p_new;
-                velocities_mps[i] = v_new;
-            }
+            positions_m[i] = p_new;
+            velocities_mps[i] = v_new;
             let onset = self.steps_since_contact.get(i).is_none_or(|s| *s > self.params.onset_gap_steps)
                 && last_face.is_none();
             events.push(ContactEvent { attacker: i, face: f, point_m: positions_m[i], onset });
@@ -338,7 +299,7 @@ impl NetContactResolver {
         let p1 = positions_m[i];
         let seg_c = 0.5 * (p0 + p1);
         let seg_r = 0.5 * p0.distance(p1) + skin;
-        if self.earliest_crossing(net, p0, p1, seg_c, seg_r, &yielded_faces).is_none() {
+        if self.earliest_crossing(net, p0, p1, seg_c, seg_r).is_none() {
             return;
         }
         if let Some(f) = last_face
@@ -353,7 +314,7 @@ impl NetContactResolver {
     }
 
     /// The earliest crossing of the attacker path `p0 → p1` among faces whose bounding sphere
-    /// overlaps the path's, skipping the faces in `yielded` (indices into [`NetStep::faces`]).
+    /// overlaps the path's.
     fn earliest_crossing(
         &self,
         net: &NetStep<'_>,
@@ -361,7 +322,6 @@ impl NetContactResolver {
         p1: Vec3,
         seg_c: Vec3,
         seg_r: f64,
-        yielded: &[usize],
     ) -> Option<(usize, MovingCrossing)> {
         let mut best: Option<(usize, MovingCrossing)> = None;
         let travel = p0.distance(p1);
@@ -369,9 +329,6 @@ impl NetContactResolver {
         self.grid.for_each_near(seg_c, seg_r, |m| {
             let fc = &self.faces[m];
             let f = fc.face;
-            if yielded.contains(&f) {
-                return;
-            }
             if seg_c.distance_squared(fc.centre) > (seg_r + fc.radius) * (seg_r + fc.radius) {
                 return;
             }
@@ -737,56 +694,6 @@ mod tests {
             assert!((v_end.z - sheet_speed_mps).abs() <= 7.2 * 0.01, "{v_end}");
             assert!(v_end.x > 4.0, "{v_end}");
         }
-    }
-
-    /// Claim (never pushed into P): a face driven toward P that meets an attacker hovering
-    /// between it and P yields instead of pushing it toward P (the attacker flies its own 0 m/s
-    /// toward P); without P's centre, or with a face at rest, the net stays impenetrable.
-    #[test]
-    fn a_face_driven_toward_p_never_pushes_an_attacker_into_it() {
-        let faces = square_net().1;
-        let (c0, c1) = (big_sheet(0.0), big_sheet(0.5));
-        let cv = vec![Vec3::new(0.0, 0.0, 50.0); 4];
-        let net = NetStep {
-            corners_before_m: &c0,
-            corners_after_m: &c1,
-            corner_velocities_after_mps: &cv,
-            faces: &faces,
-        };
-        let p_centre = Vec3::new(0.0, 0.0, 300.0);
-        let before = [Vec3::new(3.0, -4.0, 0.2)];
-        let own_v = Vec3::new(1.0, 0.0, -0.5);
-        let run = |params: NetContactParams| {
-            let (mut pos, mut vel, mut ev) = (before, [own_v], Vec::new());
-            let s = NetContactResolver::new(params).resolve(&net, &before, &mut pos, &mut vel, &mut ev);
-            (s, pos[0], vel[0])
-        };
-        let (s, pos, vel) = run(NetContactParams::default().with_protected_centre(p_centre));
-        assert_eq!((s.contacts, s.yielded, s.unresolved), (1, 1, 0));
-        assert_eq!((pos, vel), (before[0], own_v));
-        assert!(vel.dot((p_centre - pos).normalize()) <= own_v.dot((p_centre - pos).normalize()).max(0.0));
-        // Without P the face carries it toward P at the face's speed.
-        let (s, pos, vel) = run(NetContactParams::default());
-        assert_eq!((s.contacts, s.yielded), (1, 0));
-        assert!(pos.z > 0.5 && (vel.z - 50.0).abs() < 1e-9);
-        // An attacker flying at P through a face at rest is stopped, P or not.
-        let still = vec![Vec3::ZERO; 4];
-        let rest = NetStep {
-            corners_before_m: &c0,
-            corners_after_m: &c0,
-            corner_velocities_after_mps: &still,
-            faces: &faces,
-        };
-        let (b, mut pos, mut vel, mut ev) = (
-            [Vec3::new(1.0, 1.0, -0.05)],
-            [Vec3::new(1.0, 1.0, 0.05)],
-            [Vec3::new(0.0, 0.0, 6.0)],
-            Vec::new(),
-        );
-        let mut r = NetContactResolver::new(NetContactParams::default().with_protected_centre(p_centre));
-        let s = r.resolve(&rest, &b, &mut pos, &mut vel, &mut ev);
-        assert_eq!((s.contacts, s.yielded), (1, 0));
-        assert!(pos[0].z < 0.0 && vel[0].z == 0.0);
     }
 
     #[test]

@@ -34,7 +34,7 @@ mod tests {
 
     #[test]
     fn samples_every_record_period_and_the_last_step() {
-        let time = TimeConfig { dt_s: 0.01, t_max_s: 10.0, record_every_s: 0.1 };
+        let time = TimeConfig { dt_s: 0.01, t_max_s: 10.0, record_every_s: 0.1, stall_s: 20.0 };
         let s = SampleSchedule::new(&time);
         assert_eq!(s.every_steps(), 10);
         assert!(s.is_due(10, false) && s.is_due(20, false));

@@ -281,21 +281,31 @@ fn finite_vec(field: &str, v: [f64; 3]) -> Result<Vec3, ParamError> {
     }
 }
 
-/// The name becomes the directory `runs/<name>/`: one non-empty path component.
+/// A scenario name is any non-empty text without control characters (it is shown in outputs and
+/// pages, always as text); the default output folder is [`folder_name`] of it.
 fn check_name(name: &str) -> Result<(), ParamError> {
-    let is_component = !name.is_empty()
-        && name != "."
-        && name != ".."
-        && !name.chars().any(|c| c == '/' || c == '\\' || c.is_control());
-    if is_component {
+    if !name.trim().is_empty() && !name.chars().any(char::is_control) {
         Ok(())
     } else {
-        Err(ParamError::new(
-            "name",
-            format!("{name:?}"),
-            "a non-empty name without '/', '\\' or control characters",
-        ))
+        Err(ParamError::new("name", format!("{name:?}"), "a non-empty name without control characters"))
     }
+}
+
+/// The one path component `runs/<name>/` uses for a scenario name: `/`, `\` and a leading `.`
+/// become `_`, so no name can leave `runs/` or name a hidden folder.
+///
+/// ```
+/// use stringnet_sim::scenario::folder_name;
+/// assert_eq!(folder_name("default"), "default");
+/// assert_eq!(folder_name("</script><script>alert(1)</script>"), "<_script><script>alert(1)<_script>");
+/// assert_eq!(folder_name(".."), "_.");
+/// ```
+pub fn folder_name(name: &str) -> String {
+    let mut folder: String = name.chars().map(|c| if c == '/' || c == '\\' { '_' } else { c }).collect();
+    if folder.starts_with('.') {
+        folder.replace_range(0..1, "_");
+    }
+    folder
 }
 
 /// `S` must not overlap `P`: `|c_s − c_p| ≥ ρ_s + ρ_p` (an attacker herded into an overlapping
@@ -763,11 +773,15 @@ mod tests {
     }
 
     #[test]
-    fn a_name_that_is_not_one_path_component_is_rejected() {
-        for bad in ["", "..", "a/b", "a\\\\b"] {
+    fn an_empty_name_or_one_with_control_characters_is_rejected() {
+        for bad in ["", "  ", "a\\nb", "a\\u0007b"] {
             let text = default_text().replace("name = \"default\"", &format!("name = \"{bad}\""));
             assert_eq!(parse_error_of(&text).field(), Some("name"), "{bad:?}");
         }
+        // Any other text is a name; the output folder is made safe by `folder_name`.
+        let text = default_text().replace("name = \"default\"", "name = \"a/../b\"");
+        assert!(Scenario::from_toml("t", &text).is_ok());
+        assert_eq!(folder_name("a/../b"), "a_.._b");
     }
 
     #[test]

@@ -73,7 +73,9 @@ pub fn run(args: &Args) -> Result<()> {
     {
         return Err(InputError(format!("--checkpoint-at: {t} is not a time ≥ 0 s")).into());
     }
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&scenario.config.name));
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("runs").join(stringnet_sim::scenario::folder_name(&scenario.config.name))
+    });
     let started = Instant::now();
     let mission =
         Mission::new(scenario).map_err(|e| InputError(format!("scenario cannot be set up: {e}")))?;

@@ -43,8 +43,9 @@ pub fn fig7(png_path: &Path) -> Result<String> {
 /// Appends every agent's position at the mission's current time to `csv`.
 fn sample_positions(csv: &mut String, m: &Mission) {
     let w = &m.world;
-    let state = serde_json::to_value(w.net.state).ok();
-    let state = state.as_ref().and_then(|v| v.as_str()).unwrap_or("?");
+    // The net state of the first team (the paper's single team; Fig. 7 shows the default run).
+    let state = w.teams.first().and_then(|t| serde_json::to_value(t.net.state).ok());
+    let state = state.as_ref().and_then(|v| v.as_str()).unwrap_or("none");
     let attackers: Vec<Vec3> = w.attackers.iter().map(|a| a.position_m).collect();
     let defenders: Vec<Vec3> = w.defenders.iter().map(|d| d.position_m).collect();
     for (role, positions) in [("attacker", attackers), ("defender", defenders)] {

@@ -6,13 +6,11 @@
 
 use super::draw::{DrawnInputs, draw_episode, episode_seed};
 use super::spec::SweepSpec;
-use crate::mission::{Event, Mission, Outcome, StepReport};
-use crate::phases::PhaseName;
-use crate::recorder::PhaseTimes;
+use crate::mission::{Mission, Outcome};
+use crate::outcome::Fate;
 use crate::scenario::{Scenario, ScenarioConfig};
-use crate::world::NetState;
+use crate::team::PhaseTimes;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use stringnet_math::Vec3;
 
 /// How an episode ended: the mission's outcome, or why there was none.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,7 +36,7 @@ impl EpisodeOutcome {
     /// The outcome written as `name` in `results.csv`.
     pub fn from_name(name: &str) -> Option<EpisodeOutcome> {
         use Outcome::*;
-        [Herded, NotAllEnclosed, Breached, Timeout, NonFinite]
+        [Herded, Breached, Timeout, NonFinite]
             .into_iter()
             .map(EpisodeOutcome::Mission)
             .chain([EpisodeOutcome::Rejected, EpisodeOutcome::Panicked])
@@ -46,14 +44,13 @@ impl EpisodeOutcome {
     }
 
     /// How bad the outcome is for `--keep` (larger is worse): a panic, then non-finite state, a
-    /// breach, a timeout, an incomplete enclosure, a herd; rejected draws are never kept.
+    /// breach, a timeout, a herd; rejected draws are never kept.
     pub fn severity(self) -> u8 {
         match self {
             EpisodeOutcome::Panicked => 6,
             EpisodeOutcome::Mission(Outcome::NonFinite) => 5,
             EpisodeOutcome::Mission(Outcome::Breached) => 4,
             EpisodeOutcome::Mission(Outcome::Timeout) => 3,
-            EpisodeOutcome::Mission(Outcome::NotAllEnclosed) => 2,
             EpisodeOutcome::Mission(Outcome::Herded) => 1,
             EpisodeOutcome::Rejected => 0,
         }
@@ -67,20 +64,24 @@ pub struct MissionResults {
     pub phase_times: PhaseTimes,
     /// Steps taken.
     pub steps: u64,
-    /// Attackers inside the closed net when it closed.
-    pub attackers_enclosed_at_closure: usize,
-    /// Attackers inside `S` at the end.
-    pub attackers_in_s: usize,
-    /// Attackers inside `P` at the end.
-    pub attackers_in_p: usize,
+    /// Attackers a closed net held at its closure (every team's).
+    pub attackers_enclosed: usize,
+    /// Attackers whose fate is `herded`.
+    pub attackers_herded: usize,
+    /// Attackers whose fate is `breached`.
+    pub attackers_breached: usize,
+    /// Attackers still `free` when the run ended.
+    pub attackers_free: usize,
     /// Closest approach of any attacker to `P`'s surface [m].
-    pub min_attacker_distance_to_p_m: f64,
+    pub min_attacker_gap_to_p_m: f64,
     /// Longest attached edge seen [m].
     pub max_attached_edge_m: f64,
-    /// Attacker–net contacts resolved.
+    /// Attacker–net contact episodes (onsets).
     pub net_contacts: u64,
     /// Condition 1 violations started.
     pub edge_violations: u64,
+    /// Warning events (stalled phases, unresolved contacts).
+    pub warnings: u64,
     /// No gathering centre gave the lead ΔT_g.
     pub gathering_infeasible: bool,
 }
@@ -104,44 +105,23 @@ pub struct EpisodeRow {
     pub wall_time_s: f64,
 }
 
-/// Phase entry times from the step reports (the same rule as the run recorder's).
-#[derive(Debug, Default)]
-struct PhaseClock(PhaseTimes);
-
-impl PhaseClock {
-    fn observe(&mut self, mission: &Mission, report: &StepReport) {
-        for e in &report.events {
-            match e {
-                Event::PhaseChanged { t_s, to: PhaseName::Seeking, .. } => self.0.seeking = Some(*t_s),
-                Event::PhaseChanged { t_s, to: PhaseName::Enclosing, .. } => self.0.enclosing = Some(*t_s),
-                Event::PhaseChanged { t_s, to: PhaseName::Herding, .. } => self.0.herding = Some(*t_s),
-                Event::NetAttached { t_s, state: NetState::Closed, .. } => self.0.closed = Some(*t_s),
-                Event::Finished { .. } => self.0.done = Some(mission.world.t_s),
-                _ => {}
-            }
-        }
-    }
-}
-
 /// Reduces a finished mission to its results: the one place that reads a mission's results.
-pub fn mission_results(mission: &Mission, phase_times: PhaseTimes) -> MissionResults {
+pub fn mission_results(mission: &Mission) -> MissionResults {
     let w = &mission.world;
-    let cfg = &mission.scenario.config;
-    let inside = |centre: [f64; 3], radius_m: f64| {
-        let c = Vec3::from_array(centre);
-        w.attackers.iter().filter(|a| a.position_m.distance(c) < radius_m).count()
-    };
+    let with_fate = |fate: Fate| w.fates.iter().filter(|f| f.fate == fate).count();
     MissionResults {
-        phase_times,
+        phase_times: PhaseTimes::first_of(w.teams.iter().map(|t| &t.phase_times)),
         steps: w.steps,
-        attackers_enclosed_at_closure: w.enclosed_at_closure.iter().filter(|e| **e).count(),
-        attackers_in_s: inside(cfg.safe_area.centre_m, cfg.safe_area.radius_m),
-        attackers_in_p: inside(cfg.protected_area.centre_m, cfg.protected_area.radius_m),
-        min_attacker_distance_to_p_m: w.metrics.min_attacker_distance_to_p_m,
+        attackers_enclosed: w.teams.iter().map(|t| t.enclosed.len()).sum(),
+        attackers_herded: with_fate(Fate::Herded),
+        attackers_breached: with_fate(Fate::Breached),
+        attackers_free: with_fate(Fate::Free),
+        min_attacker_gap_to_p_m: w.metrics.min_attacker_gap_to_p_m,
         max_attached_edge_m: w.metrics.max_attached_edge_m,
         net_contacts: w.metrics.net_contacts,
         edge_violations: w.metrics.edge_violations,
-        gathering_infeasible: mission.derived.gathering_infeasible,
+        warnings: w.metrics.warnings,
+        gathering_infeasible: w.gathering_infeasible,
     }
 }
 
@@ -185,9 +165,8 @@ pub fn run_episode(base: &ScenarioConfig, spec: &SweepSpec, sweep_seed: u64, epi
         })?;
         row.inputs = Some(inputs);
         let mut mission = Mission::new(scenario).map_err(|e| format!("scenario cannot be set up: {e}"))?;
-        let mut clock = PhaseClock::default();
-        let outcome = mission.run(|m, report| clock.observe(m, report));
-        Ok((outcome, mission_results(&mission, clock.0)))
+        let outcome = mission.run(|_, _| {});
+        Ok((outcome, mission_results(&mission)))
     }));
     match drawn {
         Ok(Ok((outcome, results))) => {
@@ -221,7 +200,7 @@ mod tests {
         let r = row.results.unwrap_or_else(|| panic!("no results"));
         assert_eq!(r.steps, 200);
         assert_eq!(r.phase_times.done, Some(2.0));
-        assert!(r.min_attacker_distance_to_p_m.is_finite());
+        assert!(r.min_attacker_gap_to_p_m.is_finite());
     }
 
     #[test]

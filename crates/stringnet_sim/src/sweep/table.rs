@@ -15,8 +15,8 @@ use std::fmt::Write as _;
 pub const HEADER: &str = "episode,seed,outcome,direction_theta_deg,direction_phi_deg,start_distance_m,\
 distance_scale,spread_scale,defender_jitter_m,n_defenders,attacker_model,noise_position_std_m,\
 noise_velocity_std_mps,t_seeking_s,t_enclosing_s,t_closed_s,t_herding_s,t_end_s,steps,\
-attackers_enclosed_at_closure,attackers_in_s,attackers_in_p,min_attacker_distance_to_p_m,\
-max_attached_edge_m,net_contacts,edge_violations,gathering_infeasible,error,wall_time_s";
+attackers_enclosed,attackers_herded,attackers_breached,attackers_free,min_attacker_gap_to_p_m,\
+max_attached_edge_m,net_contacts,edge_violations,warnings,gathering_infeasible,error,wall_time_s";
 
 /// Index of a column of [`HEADER`].
 pub fn column(name: &str) -> Option<usize> {
@@ -58,13 +58,15 @@ pub fn csv_row(row: &EpisodeRow) -> String {
         opt(t.and_then(|t| t.herding)),
         opt(t.and_then(|t| t.done)),
         opt(r.map(|r| r.steps)),
-        opt(r.map(|r| r.attackers_enclosed_at_closure)),
-        opt(r.map(|r| r.attackers_in_s)),
-        opt(r.map(|r| r.attackers_in_p)),
-        opt(r.map(|r| r.min_attacker_distance_to_p_m)),
+        opt(r.map(|r| r.attackers_enclosed)),
+        opt(r.map(|r| r.attackers_herded)),
+        opt(r.map(|r| r.attackers_breached)),
+        opt(r.map(|r| r.attackers_free)),
+        opt(r.map(|r| r.min_attacker_gap_to_p_m)),
         opt(r.map(|r| r.max_attached_edge_m)),
         opt(r.map(|r| r.net_contacts)),
         opt(r.map(|r| r.edge_violations)),
+        opt(r.map(|r| r.warnings)),
         opt(r.map(|r| u8::from(r.gathering_infeasible))),
     ];
     for f in fields.iter().chain(&results) {

@@ -166,7 +166,7 @@ pub fn keep_worst(
     keep: usize,
 ) -> Result<()> {
     let (outcome_col, closest_col) =
-        (column("outcome").unwrap_or(2), column("min_attacker_distance_to_p_m").unwrap_or(0));
+        (column("outcome").unwrap_or(2), column("min_attacker_gap_to_p_m").unwrap_or(0));
     let mut ranked: Vec<(u8, f64, u64)> = rows
         .iter()
         .filter_map(|r| {

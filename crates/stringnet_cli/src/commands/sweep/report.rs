@@ -3,6 +3,7 @@
 //! scenario's defender layout along the same direction (as `stringnet dominance` computes them).
 //! Writes `DIR/report/success_map.csv` and `DIR/report/success_map.png`.
 
+use crate::commands::dominance::{Mode, region_inputs};
 use crate::figures::{FONT, draw_error, render_png};
 use crate::output::Staged;
 use anyhow::{Context, Result, anyhow};
@@ -10,7 +11,6 @@ use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 use stringnet_math::Vec3;
-use crate::commands::dominance::{Mode, region_inputs};
 use stringnet_math::dominance::{estimated_boundaries, true_boundaries};
 use stringnet_sim::scenario::ScenarioConfig;
 use stringnet_sim::sweep::table::{column, split_csv};
