@@ -263,11 +263,10 @@ fn a_sweep_file_draws_team_size_models_and_noise_and_keep_reruns_the_worst() {
     let models: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[col("attacker_model")]).collect();
     assert_eq!(models.into_iter().collect::<Vec<_>>(), vec!["leader_follower", "straight_to_goal"]);
     assert!(rows.iter().all(|r| ["17", "18"].contains(&r[col("n_defenders")])));
-    // 17 defenders break Condition 1 for this ρ_sn: those draws are rejected rows, not failures.
-    for r in &rows {
-        let rejected = r[col("outcome")] == "rejected";
-        assert_eq!(rejected, r[col("n_defenders")] == "17", "{r:?}");
-    }
+    // 17 defenders break Condition 1 on their own sphere: the team nets the largest admissible
+    // subset (16) and keeps one reserve, so those draws run like the others.
+    assert!(rows.iter().any(|r| r[col("n_defenders")] == "17"));
+    assert!(rows.iter().all(|r| r[col("outcome")] != "rejected"), "{rows:?}");
     assert!(rows.iter().all(|r| r[col("noise_position_std_m")].parse::<f64>().unwrap() >= 0.1));
     let kept: Vec<_> = std::fs::read_dir(out.join("worst")).unwrap().collect();
     assert_eq!(kept.len(), 2);

@@ -5,10 +5,10 @@
 //! assignment is an injective map `a: rows → columns`. This module solves
 //!
 //! - **min-sum**: `min_a Σ_j C[j, a(j)]` — the paper's MIQP objective (eqs. 9–10 of the 2D
-//!   StringNet paper, digest §7.2) when every path-interference length is 0;
+//!   StringNet paper, design §B7.2) when every path-interference length is 0;
 //! - **bottleneck, ties by sum**: `min_a max_j C[j, a(j)]`, and among the minimisers the one with
 //!   the least `Σ_j C[j, a(j)]` — the gathering time `T_d` of the 3D paper §IV-1 / §V is the max
-//!   over defenders of their travel time under the best assignment (SPEC, "The four phases" 1).
+//!   over defenders of their travel time under the best assignment (design, "The four phases" 1).
 //!
 //! `+∞` marks a forbidden pair. NaN and `−∞` are rejected when the matrix is built.
 //!

@@ -1,8 +1,8 @@
-//! Attitude algebra of the virtual formation body (paper §IV-2, eqs. 8–9; digest §5.3).
+//! Attitude algebra of the virtual formation body (paper §IV-2, eqs. 8–9; design §B5.3).
 //!
 //! Hamilton quaternions, `q = world_from_body`, angular velocity `ω` in the body frame.
 //! Kinematics `q̇ = ½ q ⊗ [ω; 0]` (the paper's eq. 8 drops the cross product and flips the sign
-//! of `q̇4`; digest §5.3), rotational dynamics `ω̇ = u_rot` (unit inertia).
+//! of `q̇4`; design §B5.3), rotational dynamics `ω̇ = u_rot` (unit inertia).
 //! Error `q_e = q_des* ⊗ q`; regulator (Wie, Weiss, Arapostathis 1989)
 //! `u_rot = Ω_ū(−D ω − K sign(q_e.w) vec(q_e))`, with `sign(0) = +1`, so the body always turns
 //! the short way (no unwinding).
@@ -36,7 +36,7 @@ pub fn body_z_in_world(world_from_body: Quat) -> Vec3 {
     world_from_body * Vec3::Z
 }
 
-/// Quaternion derivative `q̇ = ½ q ⊗ [ω_body; 0]` (digest §5.3, corrected eq. 8).
+/// Quaternion derivative `q̇ = ½ q ⊗ [ω_body; 0]` (design §B5.3, corrected eq. 8).
 ///
 /// ```
 /// use stringnet_math::{Quat, Vec3, attitude::quat_derivative};
@@ -49,7 +49,7 @@ pub fn quat_derivative(world_from_body: Quat, omega_body_radps: Vec3) -> Quat {
     (world_from_body * w) * 0.5
 }
 
-/// Error quaternion `q_e = q_des* ⊗ q` (digest §5.3: the "commanded quaternion matrix").
+/// Error quaternion `q_e = q_des* ⊗ q` (design §B5.3: the "commanded quaternion matrix").
 ///
 /// ```
 /// use stringnet_math::{Quat, attitude::attitude_error};

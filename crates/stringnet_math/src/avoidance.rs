@@ -1,4 +1,4 @@
-//! Blending function, avoidance potential and pairwise avoidance acceleration (digest §2; [TRO]
+//! Blending function, avoidance potential and pairwise avoidance acceleration (design §B2; [TRO]
 //! eqs. 5, 7, 8).
 //!
 //! Blending (C¹ bump), with `Δ = R̄ − R̲`:
@@ -11,7 +11,7 @@
 //! `∂W/∂R = −(w2 − w1 w0) K1 / ((w0 − R)(w1 R − w2) K2)`,
 //! `K1 = (w1 R − w2)² − (R − w0)²`, `K2 = (w1 R − w2)² + (R − w0)²`.
 //! `∂W/∂R` is 0 at `R̆`, negative (repulsive) below and positive above; it rises monotonically
-//! from `−∞` at `w0` to `+∞` at `R̄^∞`, so the digest's clip at the distances where it equals `∓ν`
+//! from `−∞` at `w0` to `+∞` at `R̄^∞`, so the clip of design §B2.2 at the distances where it equals `∓ν`
 //! is the clamp of `∂W/∂R` to `[−ν, ν]` (and `∓ν` outside `(w0, R̄^∞)`).
 //!
 //! Pairwise acceleration of agent `i` with respect to object `j` at distance `R = |r_i − r_j|`:
@@ -33,7 +33,7 @@
 use crate::Vec3;
 use crate::param::{ParamError, non_negative, positive};
 
-/// Coefficients `[A0, A1, A2, A3]` of the blending cubic on `[inner_m, outer_m]` (digest §2.1).
+/// Coefficients `[A0, A1, A2, A3]` of the blending cubic on `[inner_m, outer_m]` (design §B2.1).
 ///
 /// ```
 /// use stringnet_math::avoidance::blend_coefficients;
@@ -50,7 +50,7 @@ pub fn blend_coefficients(inner_m: f64, outer_m: f64) -> [f64; 4] {
     ]
 }
 
-/// Blending function `σ(R)` (digest §2.1): 1 up to `inner_m`, 0 from `outer_m`, the C¹ cubic
+/// Blending function `σ(R)` (design §B2.1): 1 up to `inner_m`, 0 from `outer_m`, the C¹ cubic
 /// between (evaluated as `1 − 3s² + 2s³`, `s = (R − R̲)/Δ`, which equals the `A`-polynomial).
 /// Requires `inner_m < outer_m`.
 ///
@@ -125,7 +125,7 @@ impl PotentialShape {
     }
 }
 
-/// Potential `W(R) = ln |x + 1/x|` (digest §2.2); `None` outside the open interval
+/// Potential `W(R) = ln |x + 1/x|` (design §B2.2); `None` outside the open interval
 /// `(w0, R̄^∞)` where it is singular. Its minimum is `ln 2` at `R̆`.
 ///
 /// ```
@@ -144,7 +144,7 @@ pub fn potential_w(distance_m: f64, shape: &PotentialShape) -> Option<f64> {
     Some((x + 1.0 / x).abs().ln())
 }
 
-/// `∂W/∂R` (digest §2.2); `None` outside `(w0, R̄^∞)`.
+/// `∂W/∂R` (design §B2.2); `None` outside `(w0, R̄^∞)`.
 ///
 /// ```
 /// use stringnet_math::avoidance::{PotentialShape, potential_gradient};
@@ -165,7 +165,7 @@ pub fn potential_gradient(distance_m: f64, shape: &PotentialShape) -> Option<f64
     Some(-(w2 - w1 * w0) * k1 / ((w0 - distance_m) * a * k2))
 }
 
-/// `∂W/∂R` clipped to `[−ν, ν]`, `−ν` at or below `w0` and `+ν` at or beyond `R̄^∞` (digest §2.2).
+/// `∂W/∂R` clipped to `[−ν, ν]`, `−ν` at or below `w0` and `+ν` at or beyond `R̄^∞` (design §B2.2).
 ///
 /// ```
 /// use stringnet_math::avoidance::{PotentialShape, potential_gradient_clipped};
@@ -185,7 +185,7 @@ pub fn potential_gradient_clipped(distance_m: f64, shape: &PotentialShape, clip_
     }
 }
 
-/// Parameters of the blended pairwise avoidance `σ(R) u_p` (digest §2).
+/// Parameters of the blended pairwise avoidance `σ(R) u_p` (design §B2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AvoidanceParams {
     /// `R̲` of the blending function, m: full strength at or below.
@@ -307,7 +307,7 @@ impl AvoidanceParams {
 }
 
 /// Unblended avoidance acceleration `u_p` of agent `i` (at `r_i`, `v_i`) with respect to object
-/// `j` (digest §2.2, eq. 8), radial closing damping only, plus the "keep right" term (module
+/// `j` (design §B2.2, eq. 8), radial closing damping only, plus the "keep right" term (module
 /// docs). Zero when the two coincide.
 ///
 /// ```

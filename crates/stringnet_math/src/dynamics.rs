@@ -8,8 +8,8 @@
 //! zero after each step: near convergence they would otherwise decay into subnormal floats, which
 //! make every later operation on them about ten times slower.
 //!
-//! Also here: the vector saturation `Ω_ū(g) = min(|g|, ū) g/|g|` (paper §II, digest §0.3) and the
-//! signed power `sig^α(x) = x |x|^{α−1}` (digest §0.3) used by the finite-time controllers.
+//! Also here: the vector saturation `Ω_ū(g) = min(|g|, ū) g/|g|` (paper §II, design §B0.3) and the
+//! signed power `sig^α(x) = x |x|^{α−1}` (design §B0.3) used by the finite-time controllers.
 //!
 //! # References
 //! - Zhang, Chipade, Panagou, *Herding an adversarial swarm in three-dimensional spaces*, ACC 2021,

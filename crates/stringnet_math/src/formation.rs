@@ -11,13 +11,13 @@
 //!   `L_pl ≤ k_pl L_hs` (eq. 7), and Lemma 1: Condition 1 holds on the plane for
 //!   `0 < k_pl ≤ R̄_sb / R_hs^max`.
 //!
-//! **Body-frame placement (SPEC, one fixed rotation for all three):** `slot_in_body = M ξ` with
+//! **Body-frame placement (design, one fixed rotation for all three):** `slot_in_body = M ξ` with
 //! `M = R_y(+90°)` (it sends `+x → −z` and `+z → +x`). Body `+z` is the orientation vector and
 //! points at the attackers; the hemisphere's apex (paper `+x`) is at `−ρ_sn ẑ_body`, its rim opens
 //! toward `+z_body`, and the sphere's cut (paper `−x`) lies on the far side, `+z_body`. The plane is
 //! `k_pl (x, y, 0)` of the body-frame hemisphere. Slot `l` is the same defender in every formation.
 //!
-//! **Open net (decision, the paper leaves it open, digest §14.5):** an edge `(j, k)` crosses the cut
+//! **Open net (decision, the paper leaves it open, design §B14.5):** an edge `(j, k)` crosses the cut
 //! when `|φ_j − φ_k| > π` with both azimuths in `(−π, π]` — exactly when its chord passes over the
 //! half-plane `φ = π` the short way round; a face crosses the cut when one of its edges does. The
 //! open net is the closed net's faces minus those crossing the cut, and its edges are the edges of
@@ -26,7 +26,7 @@
 //! # References
 //! - Zhang, Chipade, Panagou, *Herding an adversarial swarm in three-dimensional spaces*, ACC 2021,
 //!   §III-A (eqs. 2–4), §III-B (eqs. 5–7, Lemma 1).
-//! - Background digest §9 and §14 items 3 and 5.
+//! - Background design §B9 and §B14 items 3 and 5.
 
 use std::f64::consts::PI;
 

@@ -1,4 +1,4 @@
-//! Gathering planner (paper §IV-1; digest §7; SPEC "The four phases" 1): where on the attackers'
+//! Gathering planner (paper §IV-1; design §B7; design "The four phases" 1): where on the attackers'
 //! expected path the defenders form the planar open net, and which defender takes which slot.
 //!
 //! Expected path (obstacle-free): the straight segment from the attackers' centre of mass
@@ -6,7 +6,7 @@
 //! centred at `𝒫(γ)` faces the attackers: `world_from_body` is the shortest arc taking body `+z`
 //! to `−ê`, and the goals are `ξ_l = 𝒫(γ) + R(q) ξ^{pl}_l` (paper §IV-1). With
 //!
-//! - the attackers' arrival bound `T_a(γ) = (γ − ρ_ac)/v̄_a` (digest §7.1, SPEC),
+//! - the attackers' arrival bound `T_a(γ) = (γ − ρ_ac)/v̄_a` (design §B7.1, design),
 //! - the defenders' time `T_d(γ) = min_a max_j T(|r_dj − ξ_{a(j)}(γ)|)`, `T` the time-optimal
 //!   rest-to-rest time (paper eq. 12) at the planning bound `margin · ū_d`,
 //! - the lead `L(γ) = T_a(γ) − T_d(γ)`,
@@ -82,7 +82,7 @@ pub enum GatheringError {
     },
 }
 
-/// The attackers' expected path: the straight segment `r_ac → r_p` (digest §7.1).
+/// The attackers' expected path: the straight segment `r_ac → r_p` (design §B7.1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExpectedPath {
     /// `r_ac`, the attackers' centre of mass [m; world].
@@ -119,7 +119,7 @@ pub fn expected_path_straight(attackers_centre_m: Vec3, protected_centre_m: Vec3
 }
 
 /// Attackers' arrival bound at the point at distance `gamma_m` along the path:
-/// `T_a = (γ − ρ_ac)/v̄_a` (SPEC; the paper's §V bound with `|r − r_df| = γ`).
+/// `T_a = (γ − ρ_ac)/v̄_a` (design; the paper's §V bound with `|r − r_df| = γ`).
 ///
 /// ```
 /// use stringnet_math::gathering::attackers_arrival_bound_s;
@@ -143,7 +143,7 @@ pub fn facing_attackers_world_from_body(centre_m: Vec3, attackers_centre_m: Vec3
     Some(Quat::from_rotation_arc(Vec3::Z, los))
 }
 
-/// Minimum distance from `r_p` to the gathering centre: `ρ_p + k_pl ρ_sn + clearance` (SPEC).
+/// Minimum distance from `r_p` to the gathering centre: `ρ_p + k_pl ρ_sn + clearance` (design).
 ///
 /// ```
 /// use stringnet_math::gathering::gathering_keep_out_m;

@@ -22,8 +22,8 @@
 //!   `p`). It is `±1` inside a closed, consistently oriented mesh and `0` outside; no ray is cast,
 //!   so points near faces, edges and vertices are classified correctly down to round-off.
 //!
-//! Used by the attackers' perception of the net (digest §2.3: the nearest point of a net face is
-//! the attacker's virtual "β-agent", digest §4.2) and by the impenetrable-net constraint (SPEC
+//! Used by the attackers' perception of the net (design §B2.3: the nearest point of a net face is
+//! the attacker's virtual "β-agent", design §B4.2) and by the impenetrable-net constraint (design
 //! "Attackers": a net face is never crossed, judged in the face's moving frame).
 //!
 //! # References
@@ -275,7 +275,7 @@ fn lerp_triangle(tri0: [Vec3; 3], tri1: [Vec3; 3], t: f64) -> [Vec3; 3] {
 }
 
 /// The first crossing over one step of a moving triangle by a moving point, judged in the
-/// triangle's moving frame (SPEC "Attackers"): the point goes `p0 → p1` and the corners
+/// triangle's moving frame (design "Attackers"): the point goes `p0 → p1` and the corners
 /// `tri0 → tri1`, all linearly in the step fraction `t ∈ [0, 1]`.
 ///
 /// Method: real roots of the coplanarity cubic on `(0, 1]` (isolated between the critical points

@@ -3,7 +3,7 @@
 //! mesh of genus zero — a closed sphere-like mesh (closed net, `V − E + F = 2`) or a disk (open net,
 //! `V − E + F = 1`).
 //!
-//! The closed net of a formation on a sphere is the convex hull of its points (digest §9.1; the
+//! The closed net of a formation on a sphere is the convex hull of its points (design §B9.1; the
 //! paper leaves the edge and face sets unspecified). For `N` points in convex position with no four
 //! coplanar the hull has `3N − 6` edges and `2N − 4` faces; a coplanar quad (cube, square
 //! antiprism) is split by its shorter diagonal, which keeps those counts.
@@ -11,7 +11,7 @@
 //! # References
 //! - Zhang, Chipade, Panagou, *Herding an adversarial swarm in three-dimensional spaces*, ACC 2021,
 //!   §III, Definition 1 and Condition 1.
-//! - Background digest §9.1 and §14 item 5 (edge and face sets from the convex hull).
+//! - Background design §B9.1 and §B14 item 5 (edge and face sets from the convex hull).
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 

@@ -2,7 +2,7 @@
 //!
 //! - **Radius:** the closed net must contain the swarm's ball `ρ_ac` even when every face is an
 //!   equilateral triangle of side `R̄_sb` (a face's circumradius is `R̄_sb/√3`). The conservative
-//!   rule (SPEC, digest §13.8) puts the tracking error inside the geometric condition,
+//!   rule (design, design §B13.8) puts the tracking error inside the geometric condition,
 //!   `ρ_sn = sqrt((ρ_ac + b_d)² + R̄_sb²/3)`; the paper takes
 //!   `ρ_sn = max(sqrt(ρ_ac² + R̄_sb²/3), ρ_ac + b_d)`.
 //! - **Mean-edge fit** (eq. 4): `f_N(N) = sqrt(2(1 − 2 cos a)/(1 − cos a))`, `a = πN/(3N − 6)`, the
@@ -17,7 +17,7 @@
 //! # References
 //! - Zhang, Chipade, Panagou, *Herding an adversarial swarm in three-dimensional spaces*, ACC 2021,
 //!   §III-A (radius rule, eq. 4, Algorithm 1, Figs. 3–4).
-//! - Background digest §9.2, §12 and §13 items 5 and 8.
+//! - Background design §B9.2, §B12 and §B13 items 5 and 8.
 
 use std::f64::consts::PI;
 use std::sync::OnceLock;
@@ -39,7 +39,7 @@ const TABLE_TSV: &str = include_str!("../data/r_rel_table.tsv");
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RadiusRule {
-    /// `sqrt((ρ_ac + b_d)² + R̄_sb²/3)` (SPEC default; digest §13.8).
+    /// `sqrt((ρ_ac + b_d)² + R̄_sb²/3)` (design default; design §B13.8).
     #[default]
     Conservative,
     /// The paper's `max(sqrt(ρ_ac² + R̄_sb²/3), ρ_ac + b_d)`.

@@ -1,5 +1,5 @@
-//! The 2D StringNet paper's defender–goal assignment MIQP (T-RO eqs. 9–10; digest §7.2), solved
-//! exactly, as a reference for the planner's bottleneck assignment (SPEC "The four phases" 1).
+//! The 2D StringNet paper's defender–goal assignment MIQP (T-RO eqs. 9–10; design §B7.2), solved
+//! exactly, as a reference for the planner's bottleneck assignment (design "The four phases" 1).
 //!
 //! With binaries `Ξ_jl` (defender `j` takes goal `l`),
 //!

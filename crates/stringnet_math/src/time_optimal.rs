@@ -1,5 +1,5 @@
 //! Time-optimal rest-to-rest travel of the damped double integrator along a straight line
-//! (paper eq. 12; derivation in the background digest §6).
+//! (paper eq. 12; derivation in design §B6).
 //!
 //! Dynamics `ẋ = v, v̇ = u − C_D |v| v, |u| ≤ ū`. The optimal input is bang–bang: `+ū` up to the
 //! switch speed, then `−ū` to rest. With `λ0 = sqrt(ū C_D)`, `v̄ = sqrt(ū / C_D)`, `λ = e^{2 C_D d}`
@@ -13,7 +13,7 @@
 //! `(λ − 1)/(λ + 1) = tanh(C_D d)`).
 //!
 //! The switch point, the reference profile `(s, ṡ, s̈)(t)` and the first two derivatives of `T`
-//! (the paper's eq. 17b is off by a factor 2, digest §6) use the same stable forms.
+//! (the paper's eq. 17b is off by a factor 2, design §B6) use the same stable forms.
 //!
 //! # References
 //! - Zhang, Chipade, Panagou, *Herding an adversarial swarm in three-dimensional spaces*, ACC 2021, eq. 12.
@@ -55,7 +55,7 @@ pub fn rest_to_rest_time_s(distance_m: f64, max_accel_mps2: f64, drag_coeff: f64
     (atanh_switch_ratio(d, drag_coeff) + ratio.atan()) / lambda0
 }
 
-/// Where the bang–bang input of a rest-to-rest move flips from `+ū` to `−ū` (digest §6).
+/// Where the bang–bang input of a rest-to-rest move flips from `+ū` to `−ū` (design §B6).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SwitchPoint {
     /// Time from the start, s: `atanh(v_sw / v̄) / λ0`.
@@ -104,7 +104,7 @@ pub fn rest_to_rest_time_first_derivative(distance_m: f64, max_accel_mps2: f64, 
     drag_coeff / (lambda0 * (drag_coeff * clamp_distance(distance_m)).tanh().sqrt())
 }
 
-/// `∂²T/∂d²` in s/m² (digest §6; the paper's eq. 17b is twice this):
+/// `∂²T/∂d²` in s/m² (design §B6; the paper's eq. 17b is twice this):
 /// `(1/λ0) · 2 C_D² λ/(1 − λ²) · sqrt((λ + 1)/(λ − 1)) = −(C_D²/λ0) / (sinh(2 C_D d) sqrt(tanh(C_D d)))`,
 /// always `≤ 0` (T is concave in d); `−∞` at `d = 0`, and `−0` once `sinh` overflows.
 ///
@@ -140,7 +140,7 @@ fn sech_squared(x: f64) -> f64 {
 
 /// The time-optimal rest-to-rest reference along a straight line of length `distance_m`:
 /// `+ū` from rest until the switch point, then `−ū` to rest at `T(d)`. Built for the input bound
-/// it is given: apply the planning margin (SPEC default 0.8 ū_d) before calling [`Self::new`].
+/// it is given: apply the planning margin (design default 0.8 ū_d) before calling [`Self::new`].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RestToRestProfile {
     distance_m: f64,

@@ -1,4 +1,4 @@
-//! Impenetrable nets: attacker–net contacts resolved over one integration step (SPEC "Attackers",
+//! Impenetrable nets: attacker–net contacts resolved over one integration step (design "Attackers",
 //! ARCHITECTURE step 5 "Constrain").
 //!
 //! An attached net face is never crossed. "Crossed" is judged in the face's moving frame: with
@@ -523,7 +523,7 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
-        /// Claim (SPEC "Attackers"): after resolution no attacker path crosses any attached face in
+        /// Claim (design "Attackers"): after resolution no attacker path crosses any attached face in
         /// the face's moving frame, even when the net deforms (every corner moves independently)
         /// and attackers hug the net; and attackers stay inside the closed net.
         #[test]

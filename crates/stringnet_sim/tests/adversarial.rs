@@ -1,4 +1,4 @@
-//! Claim (SPEC "An adversarial swarm and a closed-loop defence", attacker models): every bundled
+//! Claim (design "An adversarial swarm and a closed-loop defence", attacker models): every bundled
 //! adversarial scenario (`scenarios/adversarial/`) loads, and its attackers' commands stay within
 //! `ū_a` at every step of a mission run with today's defence (to its end, or 300 s for the two
 //! that run to `t_max`: the feint holding off and the climbing `altitude` swarm); the run is

@@ -1,4 +1,4 @@
-//! Claim (SPEC "Attackers"): an attacker never passes through an attached net face, judged in
+//! Claim (design "Attackers"): an attacker never passes through an attached net face, judged in
 //! the face's moving frame. A straight-to-goal attacker inside a closed 20-defender net of radius
 //! 70 m is driven at full speed toward 50 goal directions; the net is static, or translating and
 //! rotating (including faster than the attacker, so the trailing faces sweep over it). After every

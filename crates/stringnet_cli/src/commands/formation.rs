@@ -1,5 +1,5 @@
 //! `stringnet formation`: a sphere, hemisphere or plane formation of N defenders with its
-//! StringNet (paper §III; SPEC "Formations and the StringNet").
+//! StringNet (paper §III; design "Formations and the StringNet").
 //!
 //! Positions are in the formation's body frame (body `+z` points at the attackers). The
 //! configuration is the stored best-known Thomson minimum (`thomson::configuration`) unless

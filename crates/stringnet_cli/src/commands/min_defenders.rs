@@ -1,7 +1,7 @@
 //! `stringnet min-defenders`: the minimum number of defenders whose closed net satisfies
 //! Condition 1 for a swarm radius and an edge limit (paper §III-A, Algorithm 1).
 //!
-//! `ρ_sn` comes from the radius rule (conservative by default, SPEC); Algorithm 1 starts at 4, at
+//! `ρ_sn` comes from the radius rule (conservative by default, design); Algorithm 1 starts at 4, at
 //! `⌈f_N⁻¹(R̄_sb/ρ_sn)⌉` (default), or is replaced by the linear search over the stored table.
 
 use crate::InputError;
@@ -30,7 +30,7 @@ pub enum Start {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Rule {
-    /// ρ_sn = sqrt((ρ_ac + b_d)² + R̄_sb²/3) (SPEC).
+    /// ρ_sn = sqrt((ρ_ac + b_d)² + R̄_sb²/3) (design).
     Conservative,
     /// The paper's ρ_sn = max(sqrt(ρ_ac² + R̄_sb²/3), ρ_ac + b_d).
     Paper,

@@ -1,4 +1,4 @@
-//! The default scenario's gathering instance (SPEC "Default scenario"), shared by the gathering
+//! The default scenario's gathering instance (design "Default scenario"), shared by the gathering
 //! benches and the comparison example.
 
 // Each bench or example uses a different subset of these fields.

@@ -1,5 +1,5 @@
 //! `altitude`: as `evade`, but passes over (`direction = "up"`, default) or under (`"down"`) the
-//! defenders (SPEC "An adversarial swarm and a closed-loop defence"): the evasion side is fixed to
+//! defenders (design "An adversarial swarm and a closed-loop defence"): the evasion side is fixed to
 //! `+z` or `−z` (its part perpendicular to the line to the ball's centre, see
 //! [`super::steer::evade_direction`]). `docs/paper_map.md`, "Adversarial attackers, clusters,
 //! allocation (issue 10)".

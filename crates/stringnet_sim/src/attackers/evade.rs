@@ -1,6 +1,6 @@
 //! `evade`: flies toward `P`; once a defender is sensed within `trigger_distance_m`, it steers
 //! along the tangent of the sensed defenders' bounding ball grown by `clearance_m` and resumes
-//! toward `P` past them (SPEC "An adversarial swarm and a closed-loop defence").
+//! toward `P` past them (design "An adversarial swarm and a closed-loop defence").
 //!
 //! The side is chosen once, at the trigger, as the shortest way around ([`steer::shortest_side`])
 //! and shared by the swarm; headings follow [`steer::evade_direction`], commands the bounded

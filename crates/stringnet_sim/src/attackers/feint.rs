@@ -1,6 +1,6 @@
 //! `feint`: flies toward `P` until `standoff_m` from the nearest sensed defender, then keeps that
 //! standoff (backing off when defenders approach) until every sensed defender has been slower than
-//! 1 m/s for `wait_s`, then dashes around them as `evade` (SPEC "An adversarial swarm and a
+//! 1 m/s for `wait_s`, then dashes around them as `evade` (design "An adversarial swarm and a
 //! closed-loop defence").
 //!
 //! Holding: the swarm moves as one body along the line `n̂` from its centroid to the defenders'

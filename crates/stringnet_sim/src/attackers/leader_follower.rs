@@ -1,4 +1,4 @@
-//! The authors' leader–follower attacker model (digest §4.2, [CODE] `controlAttacker4.m`) in 3D.
+//! The authors' leader–follower attacker model (design §B4.2, [CODE] `controlAttacker4.m`) in 3D.
 //!
 //! For attacker `i` (the leader is `i = 0`), everything is summed and saturated:
 //!
@@ -17,9 +17,9 @@
 //! 3. **Defenders** within `sensing_radius_m`: purely repulsive blended potential (desired
 //!    distance beyond the blending range), with damping of the closing speed.
 //! 4. **Net**: only the `net_faces_considered` nearest attached faces within `net_sensing_radius_m`
-//!    act, each through its closest point `β` (the "β-agent", digest §2.3) whose velocity is the
+//!    act, each through its closest point `β` (the "β-agent", design §B2.3) whose velocity is the
 //!    barycentric interpolation of the corner defenders' velocities. Summing over every face
-//!    swamps the goal term (SPEC "Attackers").
+//!    swamps the goal term (design "Attackers").
 //! 5. **Drag compensation** `+C_D |v| v`, then saturation at `ū_a`.
 //!
 //! Culling: a defender or face farther than its term's reach (`min(sensing radius, blending
@@ -36,7 +36,7 @@
 //!
 //! # References
 //! - Chipade, Panagou, IEEE T-RO 37(6), 2021, §II-C, eqs. 5, 7, 8; [CODE] `controlAttacker4.m`,
-//!   `config/AllParameters.m` (gains), digest §§2, 4.2, 11.2.
+//!   `config/AllParameters.m` (gains), design §§B2, B4.2, B11.2.
 
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
@@ -50,7 +50,7 @@ use super::{AttackerPolicy, AttackerView};
 /// Largest allowed `net_faces_considered`.
 pub const MAX_NET_FACES_CONSIDERED: usize = 8;
 
-/// Parameters of the leader–follower model; defaults from [CODE] `AllParameters.m` (digest §4.2
+/// Parameters of the leader–follower model; defaults from [CODE] `AllParameters.m` (design §B4.2
 /// and §11.2) unless a field says otherwise. Gains in m/s² per unit of their argument.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -100,7 +100,7 @@ pub struct LeaderFollowerParams {
     pub net_blend_inner_m: f64,
     /// Faces are ignored beyond this distance [m]. Default 66.2.
     pub net_blend_outer_m: f64,
-    /// How many of the nearest attached faces act (1..=8). Default 1 (SPEC "Attackers").
+    /// How many of the nearest attached faces act (1..=8). Default 1 (design "Attackers").
     pub net_faces_considered: usize,
     /// Attackers' sensing radius ϱ_a for defenders [m]; > 0. Default 150 (`rho_c_A`).
     pub sensing_radius_m: f64,

@@ -7,10 +7,10 @@
 //! [`AttackerPolicy`] plus a variant of [`AttackerModel`]; the simulation loop does not change.
 //!
 //! Shipped models:
-//! - [`leader_follower`]: the authors' own leader–follower model (digest §4.2, [CODE]
+//! - [`leader_follower`]: the authors' own leader–follower model (design §B4.2, [CODE]
 //!   `controlAttacker4.m`) ported to 3D; risk-averse (repelled by defenders and the net);
 //! - [`straight_to_goal`]: non-risk-averse, full speed straight at `P`, goal kept during herding,
-//!   stopped only by the physical net (SPEC "Attackers");
+//!   stopped only by the physical net (design "Attackers");
 //! - the adversarial models (`docs/paper_map.md`, "Adversarial attackers, clusters, allocation
 //!   (issue 10)"), all deciding only from what the swarm senses, bounded by `ū_a`, not repelled by
 //!   nets: [`evade`] (around the defenders' bounding ball), [`split`] (in 2–4 groups on different
@@ -99,7 +99,7 @@ pub trait AttackerPolicy: std::fmt::Debug + Send {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum AttackerModel {
-    /// The authors' leader–follower model, risk-averse (digest §4.2).
+    /// The authors' leader–follower model, risk-averse (design §B4.2).
     LeaderFollower(LeaderFollowerParams),
     /// Non-risk-averse: straight at `P` at full speed, no repulsion.
     StraightToGoal(StraightToGoalParams),

@@ -1,6 +1,6 @@
 //! `press`: straight at `P`; once inside a closed net, every member pushes at full thrust at one
 //! `target`: `"edge"` (the midpoint of the longest attached edge, default), `"vertex"` (the net
-//! corner nearest `P`) or `"goal"` (`P` itself) (SPEC "An adversarial swarm and a closed-loop
+//! corner nearest `P`) or `"goal"` (`P` itself) (design "An adversarial swarm and a closed-loop
 //! defence").
 //!
 //! Outside a net it flies as `straight_to_goal`. "Inside a closed net": some attacker is inside

@@ -1,4 +1,4 @@
-//! `scripted`: groups of attackers that fly waypoints, for red-team scenarios (SPEC "An
+//! `scripted`: groups of attackers that fly waypoints, for red-team scenarios (design "An
 //! adversarial swarm and a closed-loop defence").
 //!
 //! A group holds at rest until `start_s`, then each member flies toward the current waypoint plus

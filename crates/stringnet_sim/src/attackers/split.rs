@@ -1,6 +1,6 @@
 //! `split`: flies toward `P` together; within `trigger_distance_m` of the nearest defender it
 //! splits into `groups` (2–4) groups, attacker `i` in group `i mod groups`, which pass the
-//! defenders on different sides and then head for `P` (SPEC "An adversarial swarm and a
+//! defenders on different sides and then head for `P` (design "An adversarial swarm and a
 //! closed-loop defence").
 //!
 //! The sides are spread evenly in azimuth about the line of sight `ℓ̂` from the swarm's centroid

@@ -1,4 +1,4 @@
-//! Non-risk-averse attackers: full speed straight at the protected area (SPEC "Attackers").
+//! Non-risk-averse attackers: full speed straight at the protected area (design "Attackers").
 //!
 //! `u_i = Ω_ū_a( C_D |v_i| v_i + k_v (v̄_a ĝ_i − v_i) )`, `ĝ_i = (r_p − r_i)/|r_p − r_i|`,
 //! `v̄_a = sqrt(ū_a / C_D)`: drag compensation plus a velocity loop toward the full-speed velocity
@@ -7,7 +7,7 @@
 //! (rather than a constant thrust `ū_a ĝ`) removes sideways velocity, so the path is straight.
 //!
 //! # References
-//! - SPEC "Attackers" (the non-risk-averse policy); paper §II eq. 1 for the dynamics.
+//! - design "Attackers" (the non-risk-averse policy); paper §II eq. 1 for the dynamics.
 
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
