@@ -10,8 +10,8 @@ use std::time::Instant;
 use stringnet_math::Vec3;
 use stringnet_math::dominance::DominanceConfig;
 use stringnet_math::dynamics::saturate;
-use stringnet_math::formation::formations;
 use stringnet_sim::attackers::{AttackerPolicy, AttackerView};
+use stringnet_sim::derived::Derived;
 use stringnet_sim::mission::{Mission, Outcome, StepReport};
 use stringnet_sim::recorder::Recorder;
 use stringnet_sim::sampling::SampleSchedule;
@@ -371,30 +371,10 @@ pub fn dominance_inputs(
     delta: f64,
     tolerance_m: f64,
 ) -> Result<(Vec<Vec3>, Vec<Vec3>, DominanceConfig), BridgeError> {
-    let c = &scenario.config;
-    let p_centre = Vec3::from_array(c.protected_area.centre_m);
-    let defenders: Vec<Vec3> =
-        c.defenders.positions_m.iter().map(|p| Vec3::from_array(*p) - p_centre).collect();
-    let setup = |e: &dyn std::fmt::Display| BridgeError::Scenario {
-        message: format!("{}: formation of {} defenders: {e}", c.name, defenders.len()),
+    let derived = Derived::from_scenario(scenario).map_err(|e| BridgeError::Scenario {
+        message: format!("{}: {e}", scenario.config.name),
         field: None,
-    };
-    let s = &c.stringnet;
-    let unit = formations(defenders.len(), scenario.rho_sn_m, 1.0).map_err(|e| setup(&e))?;
-    let k_pl = (s.max_edge_m - s.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
-    let f = unit.with_k_pl(k_pl).map_err(|e| setup(&e))?;
-    let config = DominanceConfig {
-        delta,
-        gathering_lead_s: c.gathering.lead_s,
-        swarm_radius_m: s.swarm_radius_m,
-        attacker_max_speed_mps: scenario.attacker_limits.max_speed_mps(),
-        defender_planning_accel_mps2: c.gathering.planning_margin * c.defenders.max_accel_mps2,
-        drag_coeff: c.drag_coeff,
-        // The paper's definition: centres anywhere farther than ρ_p from P.
-        min_centre_distance_m: c.protected_area.radius_m,
-        // The slots lie within k_pl ρ_sn; a hair more absorbs their rounding.
-        plane_radius_m: k_pl * scenario.rho_sn_m * (1.0 + 1e-12),
-        tolerance_m,
-    };
-    Ok((defenders, f.plane_in_body, config))
+    })?;
+    let config = derived.dominance_config(scenario, true, delta, tolerance_m);
+    Ok((derived.dominance_defenders_m(scenario), derived.formations.plane_in_body, config))
 }

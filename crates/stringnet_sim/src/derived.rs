@@ -11,10 +11,11 @@ use crate::tracking::{EnclosingPd, FiniteTimeTracker};
 use crate::virtual_body::{AttitudeGains, SeekTranslationGains};
 use stringnet_math::Vec3;
 use stringnet_math::avoidance::{AvoidanceParams, DEFENDER_MIN_SEPARATION_M};
+use stringnet_math::dominance::DominanceConfig;
 use stringnet_math::dynamics::{AgentLimits, TimeStep};
 use stringnet_math::formation::{Formations, formations};
 use stringnet_math::gathering::{
-    GatheringError, GatheringPlan, GatheringProblem, GatheringSettings, plan_gathering,
+    GatheringError, GatheringPlan, GatheringProblem, GatheringSettings, gathering_keep_out_m, plan_gathering,
 };
 use stringnet_math::min_defenders::{largest_admissible_team, largest_gatherable_team};
 
@@ -187,5 +188,47 @@ impl Derived {
             &self.gathering_problem(scenario, defenders_m, attackers_centre_m),
             &Self::gathering_settings(scenario),
         )
+    }
+
+    /// The start positions [m; relative to P's centre] of the defenders that form the net (the
+    /// first `team_size` ids; the rest are reserves): the defenders of the dominance analysis.
+    pub fn dominance_defenders_m(&self, scenario: &Scenario) -> Vec<Vec3> {
+        scenario.config.defenders.positions_m[..self.team_size]
+            .iter()
+            .map(|p| Vec3::from_array(*p) - self.protected_centre_m)
+            .collect()
+    }
+
+    /// The dominance regions' configuration (paper §V) for this scenario: with
+    /// `paper_definition = false` the region of the planner `run` uses (gathering centres at least
+    /// its keep-out `ρ_p + k_pl ρ_sn + clearance` from `P`), with `true` the paper's (centres
+    /// anywhere beyond `ρ_p`); the same input bound (the planning margin), `ΔT_g` and plane in
+    /// both (docs/paper_map.md, "Errors, validation and dominance (issue 9)").
+    pub fn dominance_config(
+        &self,
+        scenario: &Scenario,
+        paper_definition: bool,
+        delta: f64,
+        tolerance_m: f64,
+    ) -> DominanceConfig {
+        let c = &scenario.config;
+        let plane_radius_m = self.formations.k_pl * scenario.rho_sn_m;
+        let min_centre_distance_m = if paper_definition {
+            c.protected_area.radius_m
+        } else {
+            gathering_keep_out_m(c.protected_area.radius_m, plane_radius_m, c.gathering.keep_out_extra_m)
+        };
+        DominanceConfig {
+            delta,
+            gathering_lead_s: c.gathering.lead_s,
+            swarm_radius_m: c.stringnet.swarm_radius_m,
+            attacker_max_speed_mps: scenario.attacker_limits.max_speed_mps(),
+            defender_planning_accel_mps2: self.planning_limits.max_accel_mps2(),
+            drag_coeff: c.drag_coeff,
+            min_centre_distance_m,
+            // The slots lie within k_pl ρ_sn; a hair more absorbs their rounding.
+            plane_radius_m: plane_radius_m * (1.0 + 1e-12),
+            tolerance_m,
+        }
     }
 }

@@ -32,12 +32,11 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use stringnet_math::Vec3;
 use stringnet_math::dominance::{
-    DominanceConfig, DominanceParams, EstimatedBoundary, TrueBoundary, direction_angles_rad,
-    estimated_boundaries, fibonacci_directions, true_boundaries,
+    DominanceParams, EstimatedBoundary, TrueBoundary, direction_angles_rad, estimated_boundaries,
+    fibonacci_directions, true_boundaries,
 };
-use stringnet_math::formation::formations;
-use stringnet_math::gathering::gathering_keep_out_m;
 use stringnet_math::mesh::closed_net_from_hull;
+use stringnet_sim::derived::Derived;
 use stringnet_sim::scenario::Scenario;
 
 /// The most directions accepted (the exact search costs ~50 µs per direction).
@@ -249,47 +248,23 @@ pub struct RegionInputs {
 /// the simulation derives them for its gathering plan.
 pub fn region_inputs(scenario: &Scenario, mode: Mode, delta: f64, tolerance_m: f64) -> Result<RegionInputs> {
     let c = &scenario.config;
-    let p_centre = Vec3::from_array(c.protected_area.centre_m);
-    let defenders_m: Vec<Vec3> =
-        c.defenders.positions_m.iter().map(|p| Vec3::from_array(*p) - p_centre).collect();
-    if defenders_m.is_empty() {
+    if c.defenders.positions_m.is_empty() {
         return Err(InputError(format!(
             "{}: defenders.positions_m = []: the dominance region needs at least 1 defender",
             c.name
         ))
         .into());
     }
-    let n = defenders_m.len();
-    let s = &c.stringnet;
-    let unit =
-        formations(n, scenario.rho_sn_m, 1.0).map_err(|e| anyhow!("formation of {n} defenders: {e}"))?;
-    let k_pl = (s.max_edge_m - s.plane_edge_margin_m) / unit.hemisphere_max_edge_m();
-    let plane = unit.with_k_pl(k_pl)?;
-    let plane_radius_m = plane.k_pl * scenario.rho_sn_m;
-    let min_centre_distance_m = match mode {
-        Mode::Planner => {
-            gathering_keep_out_m(c.protected_area.radius_m, plane_radius_m, c.gathering.keep_out_extra_m)
-        }
-        Mode::Paper => c.protected_area.radius_m,
-    };
-    let config = DominanceConfig {
-        delta,
-        gathering_lead_s: c.gathering.lead_s,
-        swarm_radius_m: c.stringnet.swarm_radius_m,
-        attacker_max_speed_mps: scenario.attacker_limits.max_speed_mps(),
-        defender_planning_accel_mps2: c.gathering.planning_margin * c.defenders.max_accel_mps2,
-        drag_coeff: c.drag_coeff,
-        min_centre_distance_m,
-        // The slots lie within k_pl ρ_sn; a hair more absorbs their rounding.
-        plane_radius_m: plane_radius_m * (1.0 + 1e-12),
-        tolerance_m,
-    };
+    // What the mission derives, in the one place it is derived.
+    let derived = Derived::from_scenario(scenario).map_err(|e| anyhow!("{}: {e}", c.name))?;
+    let config = derived.dominance_config(scenario, mode == Mode::Paper, delta, tolerance_m);
     let params = DominanceParams::new(&config).map_err(InputError::from)?;
+    let f = &derived.formations;
     Ok(RegionInputs {
-        defenders_m,
-        plane_slots_in_body: plane.plane_in_body,
-        k_pl: plane.k_pl,
-        plane_radius_m,
+        defenders_m: derived.dominance_defenders_m(scenario),
+        plane_slots_in_body: f.plane_in_body.clone(),
+        k_pl: f.k_pl,
+        plane_radius_m: f.k_pl * scenario.rho_sn_m,
         params,
     })
 }
@@ -731,6 +706,7 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
     use stringnet_math::dominance::estimated_boundary;
+    use stringnet_math::formation::formations;
     use stringnet_math::gathering::{GatheringPlan, GatheringProblem, GatheringSettings, plan_gathering};
     use stringnet_sim::scenario::BUNDLED;
 
