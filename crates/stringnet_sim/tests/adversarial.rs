@@ -53,8 +53,11 @@ fn adversarial_scenarios_keep_their_input_bound_and_are_deterministic() {
             "split-3" => 3,
             _ => continue,
         };
-        let ids: Vec<usize> = (0..end.len()).collect();
-        let clusters = cluster_attackers(&ids, &end, ClusterParams::new(40.0, 45.0).unwrap());
+        // The groups are counted just after they have passed the defenders (~70 s): later the
+        // open-loop defence lets them reach P, where they meet again.
+        let passed = run_bounded(name, text, 70.0);
+        let ids: Vec<usize> = (0..passed.len()).collect();
+        let clusters = cluster_attackers(&ids, &passed, ClusterParams::new(40.0, 45.0).unwrap());
         assert_eq!(clusters.len(), groups, "{name}: {clusters:?}");
         for c in &clusters {
             assert!(c.members.iter().all(|i| i % groups == c.members[0] % groups), "{name}: {clusters:?}");
