@@ -4,7 +4,7 @@ PettingZoo environments (``stringnet.env``) for learning attackers and defenders
     >>> import stringnet
     >>> r = stringnet.run("default")
     >>> r.summary["outcome"], r.positions.shape   # doctest: +SKIP
-    ('herded', (1657, 26, 3))
+    ('herded', (1808, 26, 3))
 
 Every array is float64 in SI units and the world frame; agents are the defenders, then the attackers.
 """
