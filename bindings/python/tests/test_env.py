@@ -42,7 +42,7 @@ def test_attackers_straight_at_p_are_stopped_and_episode_terminates():
         steps += 1
         assert steps < 1000
     assert term["attacker_0"] or trunc["attacker_0"]
-    assert infos["attacker_0"]["outcome"] in {"herded", "breached", "timeout", "not_all_enclosed"}
+    assert infos["attacker_0"]["outcome"] in {"herded", "breached", "timeout", "non_finite"}
 
 
 def test_defenders_that_do_nothing_let_the_swarm_breach():
