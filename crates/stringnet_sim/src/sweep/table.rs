@@ -211,6 +211,8 @@ pub struct Summary {
 /// let [lo, hi] = wilson_ci95(50, 100);
 /// assert!((lo - 0.4038).abs() < 1e-4 && (hi - 0.5962).abs() < 1e-4);
 /// assert_eq!(wilson_ci95(0, 0), [0.0, 1.0]);
+/// assert_eq!(wilson_ci95(0, 1000)[0], 0.0);
+/// assert_eq!(wilson_ci95(1000, 1000)[1], 1.0);
 /// ```
 pub fn wilson_ci95(k: u64, n: u64) -> [f64; 2] {
     if n == 0 {
@@ -221,7 +223,10 @@ pub fn wilson_ci95(k: u64, n: u64) -> [f64; 2] {
     let denom = 1.0 + z * z / n;
     let centre = (p + z * z / (2.0 * n)) / denom;
     let half = z / denom * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt();
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
+    // At k = 0 (k = n) the exact bound is 0 (1); the formula leaves round-off there.
+    let low = if k == 0 { 0.0 } else { (centre - half).max(0.0) };
+    let high = if k as f64 == n { 1.0 } else { (centre + half).min(1.0) };
+    [low, high]
 }
 
 /// The `q` quantile of sorted values (linear interpolation, `q` in [0, 1]).
