@@ -132,10 +132,11 @@ pub fn min_defenders<'py>(
 }
 
 /// The dominance region `Dom` and its estimate `Dom_est` (paper §V) of a scenario, per direction of
-/// a Fibonacci sphere of `directions` points, with the paper's definition (no planner keep-out).
-/// `scenario` is the (kind, value) pair of the Python layer.
+/// a Fibonacci sphere of `directions` points: the region of `run`'s planner (its keep-out), or with
+/// `paper` the paper's definition, as `stringnet dominance [--paper]`. `scenario` is the (kind,
+/// value) pair of the Python layer.
 #[pyfunction]
-#[pyo3(signature = (kind, value, directions=64, delta=8.0, tolerance_m=0.1))]
+#[pyo3(signature = (kind, value, directions=64, delta=8.0, tolerance_m=0.1, paper=false))]
 pub fn dominance<'py>(
     py: Python<'py>,
     kind: &str,
@@ -143,13 +144,14 @@ pub fn dominance<'py>(
     directions: usize,
     delta: f64,
     tolerance_m: f64,
+    paper: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     if !(1..=100_000).contains(&directions) {
         return Err(value_error(format!("directions = {directions}: must be in 1..=100000")));
     }
     let scenario =
         crate::bridge::load(&crate::source(kind, value)?, None).map_err(|e| crate::to_py_err(py, e))?;
-    let (defenders, slots, config) = crate::bridge::dominance_inputs(&scenario, delta, tolerance_m)
+    let (defenders, slots, config) = crate::bridge::dominance_inputs(&scenario, paper, delta, tolerance_m)
         .map_err(|e| crate::to_py_err(py, e))?;
     let params = DominanceParams::new(&config).map_err(param)?;
     let dirs = fibonacci_directions(directions).map_err(param)?;
@@ -163,6 +165,7 @@ pub fn dominance<'py>(
     let (theta, phi): (Vec<f64>, Vec<f64>) = dirs.iter().map(|u| direction_angles_rad(*u)).unzip();
     let d = PyDict::new(py);
     d.set_item("scenario", &scenario.config.name)?;
+    d.set_item("mode", if paper { "paper" } else { "planner" })?;
     d.set_item("n_defenders", defenders.len())?;
     d.set_item("directions", dirs.iter().map(|u| u.to_array()).collect::<Vec<_>>())?;
     d.set_item("theta_rad", theta)?;

@@ -368,6 +368,7 @@ fn attacker_gaps_m(m: &Mission, (centre_m, radius_m): (Vec3, f64), out: &mut Vec
 /// search tolerance given).
 pub fn dominance_inputs(
     scenario: &Scenario,
+    paper: bool,
     delta: f64,
     tolerance_m: f64,
 ) -> Result<(Vec<Vec3>, Vec<Vec3>, DominanceConfig), BridgeError> {
@@ -375,6 +376,6 @@ pub fn dominance_inputs(
         message: format!("{}: {e}", scenario.config.name),
         field: None,
     })?;
-    let config = derived.dominance_config(scenario, true, delta, tolerance_m);
+    let config = derived.dominance_config(scenario, paper, delta, tolerance_m);
     Ok((derived.dominance_defenders_m(scenario), derived.formations.plane_in_body, config))
 }

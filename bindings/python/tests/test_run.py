@@ -136,6 +136,10 @@ def test_dominance_estimate_lies_inside_the_region():
     # Theorem 3: Dom_est ⊆ Dom, so the estimate's boundary is no closer to P than Dom's.
     assert np.all(d["r_est_m"] >= d["r_true_lower_m"] - 1e-9)
     assert np.all(d["r_true_m"] > 40.0)
+    # The planner's region (the default, as the CLI's) lies farther out than the paper's.
+    paper = stringnet.dominance("default", directions=16, paper=True)
+    assert d["mode"] == "planner" and paper["mode"] == "paper"
+    assert np.all(d["r_true_m"] > paper["r_true_m"])
     with pytest.raises(ValueError, match="delta"):
         stringnet.dominance("default", directions=4, delta=1.0)
     with pytest.raises(ValueError, match="directions"):

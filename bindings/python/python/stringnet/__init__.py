@@ -137,13 +137,14 @@ def min_defenders(
 
 
 def dominance(scenario: Scenario = "default", directions: int = 64, delta: float = 8.0,
-              tolerance_m: float = 0.1) -> Dict[str, Any]:
-    """``stringnet dominance --paper``: per direction of a Fibonacci sphere of ``directions``
-    points, the boundary of the dominance region ``Dom`` (``r_true_m``) and of its estimate
-    ``Dom_est`` (``r_est_m``), in metres from the centre of P (paper §V; no planner keep-out).
+              tolerance_m: float = 0.1, paper: bool = False) -> Dict[str, Any]:
+    """``stringnet dominance`` (``paper=True``: ``--paper``): per direction of a Fibonacci sphere
+    of ``directions`` points, the boundary of the dominance region ``Dom`` (``r_true_m``) and of
+    its estimate ``Dom_est`` (``r_est_m``), in metres from the centre of P (paper §V). By default
+    the region of the planner ``run`` uses (its keep-out); ``paper=True`` the paper's definition.
     ``directions`` is a ``[K, 3]`` array of unit vectors; the radii are ``[K]`` arrays."""
     kind, value = _source(scenario)
-    d = dict(_native.dominance(kind, value, _count("directions", directions), float(delta), float(tolerance_m)))
+    d = dict(_native.dominance(kind, value, _count("directions", directions), float(delta), float(tolerance_m), bool(paper)))
     d["directions"] = np.asarray(d["directions"], dtype=np.float64).reshape(-1, 3)
     for key in ("theta_rad", "phi_rad", "r_est_m", "r_true_m", "r_true_lower_m"):
         d[key] = np.asarray(d[key], dtype=np.float64)

@@ -17,7 +17,12 @@ def min_defenders(
 ) -> Dict[str, Any]: ...
 
 def dominance(
-    kind: str, value: str, directions: int = 64, delta: float = 8.0, tolerance_m: float = 0.1
+    kind: str,
+    value: str,
+    directions: int = 64,
+    delta: float = 8.0,
+    tolerance_m: float = 0.1,
+    paper: bool = False,
 ) -> Dict[str, Any]: ...
 
 class Batch:
