@@ -1,6 +1,6 @@
 //! Assembles the self-contained `replay.html`: the page's HTML, CSS and script and the vendored
 //! three.js bundle are embedded at build time, and the run's data is embedded as JSON that cannot
-//! end its `<script>` element (every `<`, `>`, `&`, U+2028 and U+2029 is written as a `\uXXXX`
+//! end its `<script>` element (every `<`, `>`, `&`, U+2028 and U+2029 is written as a four-hex-digit `\u`
 //! escape, which JSON reads back as the same character).
 
 use super::run_files::ReplayData;
