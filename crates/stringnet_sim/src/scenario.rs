@@ -217,6 +217,21 @@ pub struct ScenarioConfig {
     /// Herding.
     #[serde(default)]
     pub herding: HerdingConfig,
+    /// Defender losses (`[[faults]]`), in any order; none by default.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<FaultConfig>,
+}
+
+/// A defender lost at a time (`[[faults]] defender = 3, at_s = 50.0`): from then on it stops
+/// (its input is zero and drag brings it to rest) and leaves its net; its team re-meshes or takes
+/// a reserve (`docs/paper_map.md`, "Faults").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultConfig {
+    /// The lost defender's index in `defenders.positions_m`.
+    pub defender: usize,
+    /// When it is lost [s] (≥ 0).
+    pub at_s: f64,
 }
 
 /// A validated scenario: every value finite and in range, physics consistent. Only this type
@@ -490,6 +505,16 @@ impl ScenarioConfig {
             1.0,
         )?;
         non_negative("herding.ramp_s", h.ramp_s)?;
+        for (k, f) in self.faults.iter().enumerate() {
+            if f.defender >= n_d {
+                return Err(ParamError::new(
+                    format!("faults[{k}].defender"),
+                    f.defender,
+                    format!("a defender index below {n_d}"),
+                ));
+            }
+            non_negative(&format!("faults[{k}].at_s"), f.at_s)?;
+        }
 
         Ok(Scenario {
             config: self.clone(),
