@@ -377,5 +377,5 @@ pub fn dominance_inputs(
         field: None,
     })?;
     let config = derived.dominance_config(scenario, paper, delta, tolerance_m);
-    Ok((derived.dominance_defenders_m(scenario), derived.formations.plane_in_body, config))
+    Ok((derived.dominance_defenders_m(scenario), derived.geometry.formations.plane_in_body, config))
 }

@@ -4,6 +4,7 @@
 pub mod agent;
 pub mod attackers;
 pub mod checkpoint;
+pub mod defence;
 pub mod derived;
 pub mod mission;
 pub mod net_contact;
@@ -16,6 +17,7 @@ pub mod scenario;
 pub mod scenario_error;
 pub mod sweep;
 pub mod team;
+pub mod team_geometry;
 pub mod tracking;
 pub mod virtual_body;
 pub mod world;

@@ -8,6 +8,10 @@
 
 use crate::agent::AgentState;
 use crate::attackers::{AttackerPolicy, AttackerView};
+use crate::defence::{
+    DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate, cluster_estimate,
+    cluster_params, picket_point_m,
+};
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
 use crate::perception::{Perception, SensedAttacker, SensingZone, SwarmEstimate, swarm_estimate};
@@ -15,10 +19,14 @@ use crate::phases::stall::StallMonitor;
 use crate::phases::{self, Gathering, Phase, PhaseContext, PhaseName, SlotScratch};
 use crate::scenario::Scenario;
 use crate::team::{PhaseTimes, Team, TeamId};
+use crate::team_geometry::{TeamDesign, TeamGeometry};
 use crate::tracking::Reference;
 use crate::world::{AttachedNet, Metrics, NetState, World};
 use stringnet_math::Vec3;
+use stringnet_math::allocation::AvailableDefender;
+use stringnet_math::assignment::{AssignmentError, CostMatrix, bottleneck_assignment};
 use stringnet_math::avoidance::avoidance_accel_against_all;
+use stringnet_math::clusters::{ClusterEvent, ClusterId};
 use stringnet_math::formation::FormationError;
 use stringnet_math::gathering::GatheringError;
 use stringnet_math::mesh::NetTopology;
@@ -93,6 +101,50 @@ pub enum Event {
         /// Attacker id.
         attacker: usize,
     },
+    /// The defence formed a team for a cluster (`docs/paper_map.md`, "Closed-loop defence").
+    TeamFormed {
+        /// Time [s].
+        t_s: f64,
+        /// The new team.
+        team: TeamId,
+        /// The cluster it takes.
+        cluster: u32,
+        /// Its defenders.
+        defenders: Vec<usize>,
+    },
+    /// A team was disbanded (its cluster split, merged or vanished, or it lost a defender before
+    /// closing): its defenders go to the next allocation.
+    TeamDisbanded {
+        /// Time [s].
+        t_s: f64,
+        /// The team.
+        team: TeamId,
+    },
+    /// The closed net would not hold every member of its cluster: the team seeks again.
+    ReSeek {
+        /// Time [s].
+        t_s: f64,
+        /// The team.
+        team: TeamId,
+    },
+    /// A team's gathering was re-planned from its cluster's observed motion.
+    Replanned {
+        /// Time [s].
+        t_s: f64,
+        /// The team.
+        team: TeamId,
+        /// Why: `off_course` (gathering) or `fell_behind` (seeking).
+        reason: String,
+    },
+    /// A defender was lost (`[[faults]]`): it stops and leaves its net.
+    DefenderLost {
+        /// Time [s].
+        t_s: f64,
+        /// The defender.
+        defender: usize,
+        /// Its team, if it had one.
+        team: Option<TeamId>,
+    },
     /// A condition worth reporting that does not end the run.
     Warning {
         /// Time [s].
@@ -130,6 +182,15 @@ pub enum MissionError {
     /// The gathering could not be planned.
     #[error(transparent)]
     Gathering(#[from] GatheringError),
+    /// No subset of the defenders meets Condition 1 (the validator refuses such scenarios).
+    #[error("no subset of the {0} defenders meets Condition 1")]
+    NoAdmissibleTeam(usize),
+    /// An assignment could not be solved.
+    #[error(transparent)]
+    Assignment(#[from] AssignmentError),
+    /// The allocation of defenders to clusters failed.
+    #[error(transparent)]
+    Allocation(#[from] stringnet_math::allocation::AllocationError),
     /// A checkpoint does not fit its scenario.
     #[error("checkpoint does not fit its scenario: {0}")]
     Checkpoint(String),
@@ -148,6 +209,7 @@ struct Scratch {
     defenders_before: Vec<Vec3>,
     attackers_before: Vec<Vec3>,
     sensed: Vec<SensedAttacker>,
+    cluster_sensed: Vec<SensedAttacker>,
     contacts: Vec<ContactEvent>,
     net_faces: Vec<[usize; 3]>,
 }
@@ -163,6 +225,10 @@ pub struct Mission {
     policy: Box<dyn AttackerPolicy>,
     /// One contact resolver per team (its net); each keeps the per-attacker contact history.
     contacts: Vec<NetContactResolver>,
+    /// Each team's net geometry, by team index (rebuilt from the teams' designs).
+    geometries: Vec<TeamGeometry>,
+    /// Events of the set-up (an allocation at t = 0), reported with the first step's.
+    pending_events: Vec<Event>,
     /// Learner hook (Python bindings): replaces the defence's commands when set.
     defender_override: Option<Vec<Vec3>>,
     scratch: Scratch,
@@ -186,7 +252,8 @@ impl Mission {
         perception.sense(&positions, &velocities, &mut scratch.sensed);
         // A swarm outside the sensing zone is not an error: the team holds until it senses it.
         let estimate = swarm_estimate(&scratch.sensed);
-        let n_team = derived.team_size;
+        let whole = &derived.geometry;
+        let n_team = whole.net_size;
         let team = Team {
             id: TeamId(0),
             members: (0..n_team).collect(),
@@ -198,6 +265,15 @@ impl Mission {
             net: AttachedNet { state: NetState::None, topology: NetTopology::default() },
             phase_times: PhaseTimes { gathering: Some(0.0), ..PhaseTimes::default() },
             enclosed: Vec::new(),
+            cluster: None,
+            design: whole.design,
+            estimate: estimate.unwrap_or(SwarmEstimate {
+                centre_m: derived.protected_centre_m,
+                velocity_mps: Vec3::ZERO,
+                spread_m: 0.0,
+                count: 0,
+            }),
+            remesh_pending: false,
             edge_violating: Vec::new(),
             last_centre: None,
         };
@@ -211,6 +287,7 @@ impl Mission {
             attackers,
             gathering_infeasible: false,
             teams: vec![team],
+            defence: DefenceState::new(cfg.defenders.positions_m.len(), cfg.faults.len()),
             fates: (0..attackers_n).map(AttackerFate::free).collect(),
             perception,
             swarm_sensed: estimate.is_some(),
@@ -221,23 +298,26 @@ impl Mission {
                 count: 0,
             }),
             metrics: Metrics::default(),
+            outcome: None,
         };
         let mut mission = Mission::with_world(scenario, derived, world)?;
         mission.scratch = scratch;
-        mission.plan_teams_if_sensed()?;
+        let mut events = Vec::new();
+        mission.defend(&mut events)?;
+        mission.pending_events = events;
         Ok(mission)
     }
 
-    /// Plans the gathering of every team that has no plan yet, once the swarm is sensed (at t = 0
-    /// or later): the members fly from where they hold, at rest.
-    fn plan_teams_if_sensed(&mut self) -> Result<(), MissionError> {
-        if !self.world.swarm_sensed {
-            return Ok(());
-        }
+    /// Plans the gathering of every active team that has a cluster but no plan yet (at t = 0 or
+    /// later): the members fly from where they are.
+    fn plan_teams(&mut self) -> Result<(), MissionError> {
         let (scenario, derived, w) = (&self.scenario, &self.derived, &mut self.world);
-        for team in w.teams.iter_mut().filter(|t| t.plan.is_none()) {
+        for (team, geometry) in w.teams.iter_mut().zip(&self.geometries) {
+            if team.plan.is_some() || team.cluster.is_none() || !team.is_active() {
+                continue;
+            }
             let starts: Vec<Vec3> = team.members.iter().map(|&j| w.defenders[j].position_m).collect();
-            let plan = derived.plan_gathering(scenario, &starts, w.estimate.centre_m)?;
+            let plan = derived.plan_gathering(scenario, geometry, &starts, team.estimate.centre_m)?;
             team.phase = Phase::Gathering(Gathering::new(&starts, &plan, &derived.planning_limits, w.t_s)?);
             team.slot_of_member = plan.slot_of_defender.clone();
             team.stall = StallMonitor::new(w.t_s);
@@ -257,17 +337,29 @@ impl Mission {
         let starts: Vec<Vec3> =
             scenario.config.attackers.positions_m.iter().map(|p| Vec3::from_array(*p)).collect();
         let (n_d, n_a) = (scenario.n_defenders(), scenario.n_attackers());
+        let mut geometries: Vec<TeamGeometry> = Vec::with_capacity(world.teams.len());
+        for t in &world.teams {
+            let geometry = match geometries.iter().find(|g| g.design == t.design) {
+                Some(g) => g.clone(),
+                None => TeamGeometry::new(&scenario, t.design)?.ok_or_else(|| {
+                    MissionError::Checkpoint(format!("team {} has no admissible net", t.id.0))
+                })?,
+            };
+            geometries.push(geometry);
+        }
         let sizes_fit = world.defenders.len() == n_d
             && world.attackers.len() == n_a
             && world.fates.len() == n_a
             && world.defender_inputs_mps2.len() == n_d
             && world.attacker_inputs_mps2.len() == n_a
-            && world.teams.iter().all(|t| {
-                let n_slots = derived.formations.n;
+            && world.defence.lost.len() == n_d
+            && world.defence.faults_applied.len() == scenario.config.faults.len()
+            && world.teams.iter().zip(&geometries).all(|(t, g)| {
+                let n_slots = g.formations.n;
                 let topology = &t.net.topology;
                 t.members.iter().chain(&t.reserves).all(|&j| j < n_d)
-                    && t.members.len() == n_slots
-                    && t.slot_of_member.len() == n_slots
+                    && t.members.len() <= n_slots
+                    && t.slot_of_member.len() == t.members.len()
                     && t.slot_of_member.iter().all(|&l| l < n_slots)
                     && t.enclosed.iter().all(|&i| i < n_a)
                     && topology
@@ -276,7 +368,7 @@ impl Mission {
                         .flatten()
                         .chain(topology.faces.iter().flatten())
                         .all(|&j| j < n_d)
-                    && t.plan.as_ref().is_none_or(|p| p.goals_m.len() == n_slots)
+                    && t.plan.as_ref().is_none_or(|p| p.goals_m.len() == t.members.len())
             });
         if !sizes_fit {
             return Err(MissionError::Checkpoint(String::from(
@@ -286,6 +378,8 @@ impl Mission {
         Ok(Mission {
             policy: scenario.attacker_model.build(scenario.attacker_limits, &starts),
             contacts: vec![NetContactResolver::new(NetContactParams::default()); world.teams.len()],
+            geometries,
+            pending_events: Vec::new(),
             defender_override: None,
             scratch: Scratch::default(),
             scenario,
@@ -332,6 +426,11 @@ impl Mission {
         Ok(())
     }
 
+    /// The net geometry of team `team` (`None` for an id that is not a team).
+    pub fn team_geometry(&self, team: TeamId) -> Option<&TeamGeometry> {
+        self.geometries.get(team.0)
+    }
+
     /// The mission's phase: the least advanced phase of any team (what `trajectory.csv` writes).
     pub fn phase_name(&self) -> PhaseName {
         self.world.teams.iter().map(|t| t.phase.name()).min().unwrap_or(PhaseName::Done)
@@ -340,12 +439,14 @@ impl Mission {
     /// One step of the pipeline; see the module docs. Returns what happened.
     pub fn step(&mut self) -> StepReport {
         let mut report = StepReport::default();
-        if self.world.teams.iter().all(|t| t.phase == Phase::Done) {
+        if self.world.outcome.is_some() {
             return report;
         }
-        // 1. Sense: the defenders' estimate of the swarm from the frozen snapshot.
+        report.events.append(&mut self.pending_events);
+        // 1. Sense: the defenders' estimate of the swarm from the frozen snapshot; the closed
+        //    loop re-clusters, re-allocates and re-plans at its rate.
         self.sense();
-        if let Err(e) = self.plan_teams_if_sensed() {
+        if let Err(e) = self.defend(&mut report.events) {
             self.world.metrics.warnings += 1;
             report
                 .events
@@ -368,6 +469,7 @@ impl Mission {
             let t_s = self.world.t_s;
             report.events.push(Event::Finished { t_s, outcome });
             report.finished = Some(outcome);
+            self.world.outcome = Some(outcome);
             for team in &mut self.world.teams {
                 team.last_centre = Some(phases::centre(team));
                 team.phase = Phase::Done;
@@ -375,6 +477,342 @@ impl Mission {
             }
         }
         report
+    }
+
+    /// The closed loop (`docs/paper_map.md`, "Closed-loop defence"): faults first; then, at the
+    /// re-plan rate and at once after a defender is lost before its net closed, re-clustering,
+    /// re-allocation when the clusters or the defenders changed, and the gathering and seeking
+    /// checks; every step, each team's estimate of its cluster, and the plans still missing.
+    fn defend(&mut self, events: &mut Vec<Event>) -> Result<(), MissionError> {
+        let lost_before_closing = self.apply_faults(events)?;
+        if !self.world.swarm_sensed {
+            return Ok(());
+        }
+        let half_step_s = 0.5 * self.derived.dt.dt_s();
+        let due = self.world.t_s >= self.world.defence.next_replan_s - half_step_s;
+        if due || lost_before_closing {
+            if due {
+                self.world.defence.next_replan_s = self.world.t_s + REPLAN_PERIOD_S;
+            }
+            let excluded = self.held_attackers();
+            let params = cluster_params(&self.scenario)?;
+            let cluster_events = self.world.defence.recluster(&self.scratch.sensed, &excluded, params);
+            let d = &self.world.defence;
+            let orphaned = self.world.teams.iter().any(|t| {
+                t.is_active()
+                    && !matches!(t.phase, Phase::Herding(_))
+                    && t.cluster.is_none_or(|c| d.cluster(c).is_none())
+            });
+            let confirmed = self.world.defence.settle(cluster_events, self.world.t_s);
+            if confirmed.is_some() || lost_before_closing || orphaned {
+                let changes = match confirmed {
+                    Some(c) => c,
+                    None => std::mem::take(&mut self.world.defence.unsettled_events),
+                };
+                self.world.defence.unsettled_since_s = None;
+                self.reallocate(&changes, events)?;
+            }
+            self.update_team_estimates();
+            self.closed_loop_checks(events);
+        } else {
+            self.update_team_estimates();
+        }
+        self.plan_teams()
+    }
+
+    /// By attacker id: whether it is no longer the defence's to cluster (held by a closed net, or
+    /// no longer free).
+    fn held_attackers(&self) -> Vec<bool> {
+        let w = &self.world;
+        let mut held: Vec<bool> = w.fates.iter().map(|f| f.fate != outcome::Fate::Free).collect();
+        for t in w.teams.iter().filter(|t| t.is_active() && matches!(t.phase, Phase::Herding(_))) {
+            for &i in &t.enclosed {
+                held[i] = true;
+            }
+        }
+        held
+    }
+
+    /// Each active team's estimate of its cluster (of the attackers it holds, once closed); when
+    /// none of them is sensed, the last estimate propagated at its velocity.
+    fn update_team_estimates(&mut self) {
+        let dt_s = self.derived.dt.dt_s();
+        let (w, s) = (&mut self.world, &mut self.scratch);
+        for t in w.teams.iter_mut().filter(|t| t.is_active()) {
+            let members: &[usize] = if matches!(t.phase, Phase::Herding(_)) {
+                &t.enclosed
+            } else {
+                match t.cluster.and_then(|c| w.defence.cluster(c)) {
+                    Some(c) => &c.members,
+                    None => &[],
+                }
+            };
+            match cluster_estimate(&s.sensed, members, &mut s.cluster_sensed) {
+                Some(e) => t.estimate = e,
+                None => t.estimate.centre_m += dt_s * t.estimate.velocity_mps,
+            }
+        }
+    }
+
+    /// At the re-plan rate: a gathering whose plan no longer fits its cluster's motion re-plans;
+    /// a seeking team whose cluster got behind its plane goes back to gathering.
+    fn closed_loop_checks(&mut self, events: &mut Vec<Event>) {
+        let t_s = self.world.t_s;
+        let p = self.derived.protected_centre_m;
+        for (team, geometry) in self.world.teams.iter_mut().zip(&self.geometries) {
+            if !team.is_active() || team.cluster.is_none() {
+                continue;
+            }
+            let plane_radius_m = geometry.formations.k_pl * geometry.rho_sn_m;
+            let reason = match (&team.phase, &team.plan) {
+                (Phase::Gathering(_), Some(plan))
+                    if Gathering::off_course(plan, team.estimate.centre_m, p, plane_radius_m) =>
+                {
+                    "off_course"
+                }
+                (Phase::Seeking(s), _) if s.fell_behind(team.estimate.centre_m) => "fell_behind",
+                _ => continue,
+            };
+            events.push(Event::Replanned { t_s, team: team.id, reason: reason.to_string() });
+            if matches!(team.phase, Phase::Seeking(_)) {
+                team.detach_net(t_s, events);
+                events.push(Event::PhaseChanged {
+                    t_s,
+                    team: team.id,
+                    from: PhaseName::Seeking,
+                    to: PhaseName::Gathering,
+                });
+            }
+            team.phase = Phase::Gathering(Gathering::holding());
+            team.plan = None;
+            team.stall = StallMonitor::new(t_s);
+        }
+    }
+
+    /// Re-allocates every defender that is not in a committed team (one herding, or enclosing a
+    /// cluster that still exists with its whole net) over the clusters that no committed team
+    /// holds; a team whose defenders and design the allocation keeps goes on, the others are
+    /// disbanded and new teams formed.
+    fn reallocate(
+        &mut self,
+        cluster_events: &[ClusterEvent],
+        events: &mut Vec<Event>,
+    ) -> Result<(), MissionError> {
+        let t_s = self.world.t_s;
+        let w = &self.world;
+        let committed: Vec<bool> = w
+            .teams
+            .iter()
+            .zip(&self.geometries)
+            .map(|(t, g)| {
+                t.is_active()
+                    && (matches!(t.phase, Phase::Herding(_))
+                        || (matches!(t.phase, Phase::Enclosing(_))
+                            && t.members.len() == g.formations.n
+                            && t.cluster.is_some_and(|c| w.defence.cluster(c).is_some())))
+            })
+            .collect();
+        let held: Vec<ClusterId> =
+            w.teams.iter().zip(&committed).filter(|(_, c)| **c).filter_map(|(t, _)| t.cluster).collect();
+        let free_clusters: Vec<TrackedCluster> =
+            w.defence.clusters.iter().filter(|c| !held.contains(&c.id)).cloned().collect();
+        let mut in_committed = vec![false; w.defenders.len()];
+        for t in w.teams.iter().zip(&committed).filter(|(_, c)| **c).map(|(t, _)| t) {
+            for &j in t.members.iter().chain(&t.reserves) {
+                in_committed[j] = true;
+            }
+        }
+        let available: Vec<AvailableDefender> = (0..w.defenders.len())
+            .filter(|&j| !w.defence.lost[j] && !in_committed[j])
+            .map(|j| AvailableDefender { id: j, position_m: w.defenders[j].position_m })
+            .collect();
+        let orders = if free_clusters.is_empty() {
+            Orders { reserves: available.iter().map(|d| d.id).collect(), ..Orders::default() }
+        } else {
+            allocate(
+                &self.scenario,
+                &free_clusters,
+                &available,
+                &w.defence.allocation,
+                cluster_events,
+                self.derived.protected_centre_m,
+                self.derived.planning_limits.max_accel_mps2(),
+            )?
+        };
+        let mut kept = vec![false; self.world.teams.len()];
+        let mut to_form: Vec<TeamOrder> = Vec::new();
+        for order in &orders.teams {
+            let same = self.world.teams.iter().enumerate().position(|(k, t)| {
+                let mut defenders: Vec<usize> = t.members.iter().chain(&t.reserves).copied().collect();
+                defenders.sort_unstable();
+                !committed[k]
+                    && !kept[k]
+                    && t.is_active()
+                    && defenders == order.defenders
+                    && t.design.swarm_radius_m == order.design.swarm_radius_m
+                    && t.cluster.is_none_or(|c| c == order.cluster)
+            });
+            match same {
+                Some(k) => {
+                    kept[k] = true;
+                    self.world.teams[k].cluster = Some(order.cluster);
+                }
+                None => to_form.push(order.clone()),
+            }
+        }
+        for k in 0..self.world.teams.len() {
+            let t = &mut self.world.teams[k];
+            if t.is_active() && !committed[k] && !kept[k] {
+                t.detach_net(t_s, events);
+                t.last_centre = Some(phases::centre(t));
+                t.members.clear();
+                t.slot_of_member.clear();
+                t.reserves.clear();
+                t.plan = None;
+                t.phase = Phase::Done;
+                events.push(Event::TeamDisbanded { t_s, team: t.id });
+            }
+        }
+        for order in to_form {
+            self.form_team(order, events)?;
+        }
+        let d = &mut self.world.defence;
+        d.allocation =
+            orders.teams.iter().flat_map(|o| o.defenders.iter().map(|&j| (j, o.cluster))).collect();
+        d.allocation.sort_unstable();
+        d.picket = orders.unserved.first().copied();
+        Ok(())
+    }
+
+    /// The geometry of a team designed as `design` (from the teams' geometries when one matches).
+    fn geometry_for(&self, design: TeamDesign) -> Result<Option<TeamGeometry>, MissionError> {
+        match self.geometries.iter().find(|g| g.design == design) {
+            Some(g) => Ok(Some(g.clone())),
+            None => TeamGeometry::new(&self.scenario, design),
+        }
+    }
+
+    /// A new team for `order`, gathering from where its defenders are (its plan follows once its
+    /// estimate is known); an order whose design admits no net leaves its defenders in reserve.
+    fn form_team(&mut self, order: TeamOrder, events: &mut Vec<Event>) -> Result<(), MissionError> {
+        let Some(geometry) = self.geometry_for(order.design)? else { return Ok(()) };
+        let t_s = self.world.t_s;
+        let id = TeamId(self.world.teams.len());
+        let n = geometry.net_size;
+        let estimate =
+            self.world.defence.cluster(order.cluster).map_or(self.world.estimate, |c| SwarmEstimate {
+                centre_m: c.centroid_m,
+                velocity_mps: Vec3::ZERO,
+                spread_m: c.radius_m,
+                count: c.members.len(),
+            });
+        events.push(Event::TeamFormed {
+            t_s,
+            team: id,
+            cluster: order.cluster.0,
+            defenders: order.defenders.clone(),
+        });
+        self.world.teams.push(Team {
+            id,
+            members: order.defenders[..n].to_vec(),
+            slot_of_member: (0..n).collect(),
+            reserves: order.defenders[n..].to_vec(),
+            plan: None,
+            stall: StallMonitor::new(t_s),
+            phase: Phase::Gathering(Gathering::holding()),
+            net: AttachedNet { state: NetState::None, topology: NetTopology::default() },
+            phase_times: PhaseTimes { gathering: Some(t_s), ..PhaseTimes::default() },
+            enclosed: Vec::new(),
+            cluster: Some(order.cluster),
+            design: order.design,
+            estimate,
+            remesh_pending: false,
+            edge_violating: Vec::new(),
+            last_centre: None,
+        });
+        self.geometries.push(geometry);
+        self.contacts.push(NetContactResolver::new(NetContactParams::default()));
+        Ok(())
+    }
+
+    /// Applies the faults due by now: the defender stops and leaves its net. A herding team
+    /// re-meshes (a reserve takes the slot, or the members left form the largest admissible
+    /// sphere); returns whether a team that had not closed its net lost a defender (it is then
+    /// re-allocated at once).
+    fn apply_faults(&mut self, events: &mut Vec<Event>) -> Result<bool, MissionError> {
+        let t_s = self.world.t_s;
+        let half_step_s = 0.5 * self.derived.dt.dt_s();
+        let mut before_closing = false;
+        for k in 0..self.scenario.config.faults.len() {
+            let fault = self.scenario.config.faults[k];
+            let d = &mut self.world.defence;
+            if d.faults_applied[k] || t_s < fault.at_s - half_step_s {
+                continue;
+            }
+            d.faults_applied[k] = true;
+            let j = fault.defender;
+            if d.lost[j] {
+                continue;
+            }
+            d.lost[j] = true;
+            let team_k = self.world.teams.iter().position(|t| t.is_active() && t.has_defender(j));
+            events.push(Event::DefenderLost { t_s, defender: j, team: team_k.map(TeamId) });
+            let Some(k) = team_k else { continue };
+            let team = &mut self.world.teams[k];
+            let slot = team.members.iter().position(|&m| m == j).map(|i| team.slot_of_member[i]);
+            team.lose_defender(j);
+            match (&team.phase, slot) {
+                (Phase::Herding(_), Some(l)) => self.remesh(k, l)?,
+                (Phase::Herding(_), None) => {}
+                _ => before_closing = true,
+            }
+        }
+        Ok(before_closing)
+    }
+
+    /// After herding team `k` lost the holder of slot `l`: the nearest of its reserves, or of the
+    /// defenders in no team, takes the slot; with none, the members left form the largest
+    /// admissible sphere (new slots by the bottleneck assignment). The net keeps its hole until
+    /// every member is at its slot (`Transition::Remeshed`).
+    fn remesh(&mut self, k: usize, l: usize) -> Result<(), MissionError> {
+        let w = &self.world;
+        let team = &w.teams[k];
+        let Phase::Herding(h) = &team.phase else { return Ok(()) };
+        let goal = h.position_m + h.world_from_body * self.geometries[k].formations.sphere_in_body[l];
+        let in_team: Vec<bool> = (0..w.defenders.len())
+            .map(|j| w.teams.iter().any(|t| t.is_active() && t.has_defender(j)))
+            .collect();
+        let distance = |j: usize| w.defenders[j].position_m.distance(goal);
+        let nearest =
+            |ids: &mut dyn Iterator<Item = usize>| ids.min_by(|&a, &b| distance(a).total_cmp(&distance(b)));
+        let reserve = nearest(&mut team.reserves.iter().copied())
+            .or_else(|| nearest(&mut (0..w.defenders.len()).filter(|&j| !w.defence.lost[j] && !in_team[j])));
+        if let Some(r) = reserve {
+            let team = &mut self.world.teams[k];
+            team.reserves.retain(|&x| x != r);
+            team.members.push(r);
+            team.slot_of_member.push(l);
+            team.remesh_pending = true;
+            return Ok(());
+        }
+        let design = TeamDesign { swarm_radius_m: team.design.swarm_radius_m, defenders: team.members.len() };
+        let Some(geometry) = self.geometry_for(design)? else { return Ok(()) };
+        let n = geometry.net_size;
+        let sphere = &geometry.formations.sphere_in_body;
+        let positions: Vec<Vec3> = team.members.iter().map(|&j| w.defenders[j].position_m).collect();
+        let cost = CostMatrix::from_fn(n, positions.len(), |s, m| {
+            positions[m].distance(h.position_m + h.world_from_body * sphere[s])
+        })?;
+        let Some(assignment) = bottleneck_assignment(&cost) else { return Ok(()) };
+        let old = team.members.clone();
+        let team = &mut self.world.teams[k];
+        team.members = assignment.slot_of.iter().map(|&m| old[m]).collect();
+        team.slot_of_member = (0..n).collect();
+        team.reserves = old.iter().copied().filter(|j| !team.members.contains(j)).collect();
+        team.design = design;
+        team.remesh_pending = true;
+        self.geometries[k] = geometry;
+        Ok(())
     }
 
     /// The defenders' estimate of the swarm; when no attacker is sensed, the last estimate
@@ -396,17 +834,40 @@ impl Mission {
         }
     }
 
-    /// Every team's guard and transition, its formation's command, and its members' references
-    /// (reserves hold their start at rest).
+    /// Every team's guard and transition, its formation's command, and its members' references;
+    /// team reserves hold their start at rest, the defenders in no team picket the most urgent
+    /// unserved cluster (or hold their start), lost defenders get no reference.
     fn decide_and_steer(&mut self, events: &mut Vec<Event>) {
-        let Mission { scenario, world, derived, scratch, .. } = self;
-        let World { teams, defenders, attackers, estimate, t_s, metrics, .. } = world;
-        let ctx = PhaseContext { scenario, derived, t_s: *t_s, estimate: *estimate, defenders, attackers };
+        let Mission { scenario, world, derived, scratch, geometries, .. } = self;
+        let World { teams, defenders, attackers, t_s, metrics, defence, .. } = world;
         let refs = &mut scratch.references;
         refs.resize(defenders.len(), Reference::default());
         scratch.uses_enclosing_pd.clear();
         scratch.uses_enclosing_pd.resize(defenders.len(), false);
-        for team in teams.iter_mut() {
+        let mut in_team = vec![false; defenders.len()];
+        for (team, geometry) in teams.iter_mut().zip(geometries.iter()) {
+            if !team.is_active() {
+                continue;
+            }
+            let members: &[usize] = if matches!(team.phase, Phase::Herding(_)) {
+                &team.enclosed
+            } else {
+                team.cluster.and_then(|c| defence.cluster(c)).map_or(&[], |c| &c.members)
+            };
+            scratch.cluster_sensed.clear();
+            scratch
+                .cluster_sensed
+                .extend(scratch.sensed.iter().filter(|s| members.binary_search(&s.id).is_ok()).copied());
+            let ctx = PhaseContext {
+                scenario,
+                derived,
+                geometry,
+                t_s: *t_s,
+                estimate: team.estimate,
+                defenders,
+                attackers,
+                cluster_sensed: &scratch.cluster_sensed,
+            };
             if let Some(warning) = phases::watch_progress(team, &ctx) {
                 metrics.warnings += 1;
                 events.push(warning);
@@ -419,11 +880,28 @@ impl Mission {
             let enclosing = matches!(team.phase, Phase::Enclosing(_));
             for &j in &team.members {
                 scratch.uses_enclosing_pd[j] = enclosing;
+                in_team[j] = true;
             }
             for &j in &team.reserves {
+                in_team[j] = true;
                 let start = Vec3::from_array(scenario.config.defenders.positions_m[j]);
                 refs[j] = Reference { position_m: start, velocity_mps: Vec3::ZERO, accel_mps2: Vec3::ZERO };
             }
+        }
+        let free: Vec<usize> = (0..defenders.len()).filter(|&j| !in_team[j] && !defence.lost[j]).collect();
+        let picket = defence.picket.and_then(|c| defence.cluster(c));
+        for (k, &j) in free.iter().enumerate() {
+            let position_m = match picket {
+                Some(c) => picket_point_m(
+                    c.centroid_m,
+                    derived.protected_centre_m,
+                    scenario.config.protected_area.radius_m,
+                    k,
+                    free.len(),
+                ),
+                None => Vec3::from_array(scenario.config.defenders.positions_m[j]),
+            };
+            refs[j] = Reference { position_m, velocity_mps: Vec3::ZERO, accel_mps2: Vec3::ZERO };
         }
     }
 
@@ -443,6 +921,11 @@ impl Mission {
             } else {
                 self.derived.tracker.command(d.position_m, d.velocity_mps, r, avoid)
             };
+        }
+        for (u, _) in
+            self.world.defender_inputs_mps2.iter_mut().zip(&self.world.defence.lost).filter(|(_, l)| **l)
+        {
+            *u = Vec3::ZERO;
         }
         if let Some(commands) = &self.defender_override {
             for (u, c) in self.world.defender_inputs_mps2.iter_mut().zip(commands) {

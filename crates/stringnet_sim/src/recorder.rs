@@ -89,6 +89,20 @@ impl Recorder {
 
     /// Observes one step's result.
     pub fn observe(&mut self, mission: &Mission, report: &StepReport) {
+        // Teams formed during the step start with no net (docs/paper_map.md, "Closed-loop defence").
+        for t in &mission.world.teams[self.current_net.len().min(mission.world.teams.len())..] {
+            self.current_net.push(self.nets.len());
+            let t_from = t.phase_times.gathering.unwrap_or(mission.world.t_s);
+            self.nets.push(NetInterval {
+                t_from,
+                t_to: t_from,
+                team: t.id,
+                state: NetState::None,
+                edges: Vec::new(),
+                faces: Vec::new(),
+                attackers: Vec::new(),
+            });
+        }
         for e in &report.events {
             if let Event::NetAttached { t_s: t, team, state, .. } = e
                 && let (Some(tm), Some(current)) =
@@ -133,7 +147,8 @@ impl Recorder {
         for (id, (d, u)) in w.defenders.iter().zip(&w.defender_inputs_mps2).enumerate() {
             row(csv, t, phase, "defender", id, d.position_m, d.velocity_mps, *u, None);
         }
-        for team in &w.teams {
+        // A disbanded team (no members) has no centre any more.
+        for team in w.teams.iter().filter(|t| !t.members.is_empty()) {
             let c = phases::centre(team);
             row(
                 csv,
@@ -205,6 +220,8 @@ struct Summary<'a> {
     phase_times: &'a PhaseTimes,
     attackers: &'a [AttackerFate],
     teams: Vec<TeamSummary<'a>>,
+    /// Defenders lost to faults, ascending.
+    lost_defenders: Vec<usize>,
     min_attacker_gap_to_p_m: f64,
     max_attached_edge_m: f64,
     max_edge_limit_m: f64,
@@ -233,6 +250,12 @@ struct Summary<'a> {
 #[derive(Debug, Serialize)]
 struct TeamSummary<'a> {
     id: TeamId,
+    /// The cluster it took (`null` for a team that never sensed one).
+    cluster: Option<u32>,
+    /// Its net's radius ρ_sn [m].
+    rho_sn_m: f64,
+    /// Whether it was disbanded before the end (its defenders went to other teams).
+    disbanded: bool,
     defenders: &'a [usize],
     reserves: &'a [usize],
     attackers: &'a [usize],
@@ -277,19 +300,23 @@ fn summary<'a>(
             .iter()
             .map(|t| TeamSummary {
                 id: t.id,
+                cluster: t.cluster.map(|c| c.0),
+                rho_sn_m: mission.team_geometry(t.id).map_or(s.rho_sn_m, |g| g.rho_sn_m),
+                disbanded: t.members.is_empty(),
                 defenders: &t.members,
                 reserves: &t.reserves,
                 attackers: &t.enclosed,
                 phase_times: &t.phase_times,
             })
             .collect(),
+        lost_defenders: (0..w.defence.lost.len()).filter(|&j| w.defence.lost[j]).collect(),
         min_attacker_gap_to_p_m: m.min_attacker_gap_to_p_m,
         max_attached_edge_m: m.max_attached_edge_m,
         max_edge_limit_m: s.config.stringnet.max_edge_m,
         rho_sn_m: s.rho_sn_m,
-        k_pl: mission.derived.formations.k_pl,
-        closing_tolerance_m: mission.derived.closing_tolerance_m,
-        longest_sphere_edge_m: mission.derived.longest_sphere_edge_m,
+        k_pl: mission.derived.geometry.formations.k_pl,
+        closing_tolerance_m: mission.derived.geometry.closing_tolerance_m,
+        longest_sphere_edge_m: mission.derived.geometry.longest_sphere_edge_m,
         min_defenders: s.min_defenders,
         min_defender_separation_m: m.min_defender_separation_m,
         net_contacts: m.net_contacts,

@@ -1,20 +1,23 @@
-//! A team: the defenders that form one StringNet, run the four phases together and enclose a
-//! group of attackers (one team today; the structure carries several, each with its own phase,
-//! net and attackers, and the reserves it keeps — `docs/paper_map.md`, "Teams").
+//! A team: the defenders that form one StringNet, run the four phases together on one cluster of
+//! attackers and enclose it; each team has its own design, phase, net, attackers and the reserves
+//! it keeps (`docs/paper_map.md`, "Teams", "Closed-loop defence").
 
 use crate::agent::AgentState;
 use crate::mission::Event;
+use crate::perception::SwarmEstimate;
 use crate::phases::stall::StallMonitor;
 use crate::phases::{CentreState, Phase, PhaseName};
+use crate::team_geometry::TeamDesign;
 use crate::world::{AttachedNet, NetState};
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
+use stringnet_math::clusters::ClusterId;
 use stringnet_math::formation::Formations;
 use stringnet_math::gathering::GatheringPlan;
 use stringnet_math::geometry::point_inside_closed_net;
 use stringnet_math::mesh::NetTopology;
 
-/// A team's id (its index in `World::teams`).
+/// A team's id (its index in `World::teams`; a disbanded team keeps its place, empty and done).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct TeamId(pub usize);
 
@@ -90,6 +93,15 @@ pub struct Team {
     pub phase_times: PhaseTimes,
     /// The attackers (by id) inside the closed net when it closed (empty before): the ones it holds.
     pub enclosed: Vec<usize>,
+    /// The cluster it takes (`None` before the swarm is sensed).
+    pub cluster: Option<ClusterId>,
+    /// What its net is designed for (the geometry is rebuilt from it).
+    pub design: TeamDesign,
+    /// The defenders' estimate of its cluster (of the attackers it holds, once closed).
+    pub estimate: SwarmEstimate,
+    /// After a defender was lost from the closed net: the net (with its hole) waits for the
+    /// members to reach their new slots, then the whole closed net attaches again.
+    pub remesh_pending: bool,
     /// Condition 1 per attached edge: whether the edge was at least R̄_sb long after the last step.
     pub edge_violating: Vec<bool>,
     /// The centre when the run ended (for the last `trajectory.csv` rows).
@@ -107,18 +119,7 @@ impl Team {
         events: &mut Vec<Event>,
     ) {
         let by_slot = if state == NetState::Closed { &formations.closed_net } else { &formations.open_net };
-        let mut defender_of_slot = vec![0; self.slot_of_member.len()];
-        for (&j, &l) in self.members.iter().zip(&self.slot_of_member) {
-            defender_of_slot[l] = j;
-        }
-        let topology = NetTopology {
-            edges: by_slot
-                .edges
-                .iter()
-                .map(|e| sorted2(defender_of_slot[e[0]], defender_of_slot[e[1]]))
-                .collect(),
-            faces: by_slot.faces.iter().map(|t| t.map(|l| defender_of_slot[l])).collect(),
-        };
+        let topology = self.topology_of(by_slot);
         events.push(Event::NetAttached {
             t_s,
             team: self.id,
@@ -127,6 +128,68 @@ impl Team {
             faces: topology.faces.len(),
         });
         self.net = AttachedNet { state, topology };
+    }
+
+    /// Whether the team is still in play (a disbanded team is done and has no members).
+    pub fn is_active(&self) -> bool {
+        !self.members.is_empty() && self.phase != Phase::Done
+    }
+
+    /// Whether defender `j` is one of its members or reserves.
+    pub fn has_defender(&self, j: usize) -> bool {
+        self.members.contains(&j) || self.reserves.contains(&j)
+    }
+
+    /// The net `by_slot` (edges and faces by slot) joining the members that hold those slots.
+    pub fn topology_of(&self, by_slot: &NetTopology) -> NetTopology {
+        let mut defender_of_slot =
+            vec![0; by_slot.edges.iter().flatten().max().map_or(0, |m| m + 1).max(self.slot_of_member.len())];
+        for (&j, &l) in self.members.iter().zip(&self.slot_of_member) {
+            if let Some(d) = defender_of_slot.get_mut(l) {
+                *d = j;
+            }
+        }
+        NetTopology {
+            edges: by_slot
+                .edges
+                .iter()
+                .map(|e| sorted2(defender_of_slot[e[0]], defender_of_slot[e[1]]))
+                .collect(),
+            faces: by_slot.faces.iter().map(|t| t.map(|l| defender_of_slot[l])).collect(),
+        }
+    }
+
+    /// Detaches the net (the team is disbanded or re-plans its gathering).
+    pub fn detach_net(&mut self, t_s: f64, events: &mut Vec<Event>) {
+        if self.net.state == NetState::None {
+            return;
+        }
+        events.push(Event::NetAttached { t_s, team: self.id, state: NetState::None, edges: 0, faces: 0 });
+        self.net = AttachedNet { state: NetState::None, topology: NetTopology::default() };
+        self.edge_violating.clear();
+    }
+
+    /// Removes the lost defender `j` from the attached net: the edges and faces at it go (a hole
+    /// until the team re-meshes), and it leaves the members and reserves.
+    pub fn lose_defender(&mut self, j: usize) {
+        let topology = &mut self.net.topology;
+        let kept: Vec<bool> = topology.edges.iter().map(|e| !e.contains(&j)).collect();
+        let mut k = 0;
+        topology.edges.retain(|_| {
+            k += 1;
+            kept[k - 1]
+        });
+        let mut k = 0;
+        self.edge_violating.retain(|_| {
+            k += 1;
+            kept.get(k - 1).copied().unwrap_or(true)
+        });
+        topology.faces.retain(|f| !f.contains(&j));
+        if let Some(k) = self.members.iter().position(|&m| m == j) {
+            self.members.remove(k);
+            self.slot_of_member.remove(k);
+        }
+        self.reserves.retain(|&r| r != j);
     }
 
     /// Which attackers the closed net holds at closure; an attacker outside is an event.

@@ -4,6 +4,7 @@
 //! buffers live in the mission's pipeline, not here; serialising a `World` is a snapshot.
 
 use crate::agent::AgentState;
+use crate::defence::DefenceState;
 use crate::outcome::AttackerFate;
 use crate::perception::{Perception, SwarmEstimate};
 use crate::team::Team;
@@ -92,8 +93,11 @@ pub struct World {
     pub defender_inputs_mps2: Vec<Vec3>,
     /// Last commanded attacker inputs [m/s²; world].
     pub attacker_inputs_mps2: Vec<Vec3>,
-    /// The teams, each with its phase, net and attackers (one team today).
+    /// The teams, each with its cluster, phase, net and attackers (a disbanded team keeps its
+    /// place, empty and done, so that a team's id is its index).
     pub teams: Vec<Team>,
+    /// The closed loop's memory: clusters, lost defenders, the last allocation.
+    pub defence: DefenceState,
     /// The defenders' sensor (zone, noise and its random stream).
     pub perception: Perception,
     /// Whether the defenders have sensed the swarm yet (they hold at rest until they do).
@@ -106,4 +110,7 @@ pub struct World {
     pub fates: Vec<AttackerFate>,
     /// Running metrics.
     pub metrics: Metrics,
+    /// How the run ended, once it has.
+    #[serde(default)]
+    pub outcome: Option<crate::outcome::Outcome>,
 }

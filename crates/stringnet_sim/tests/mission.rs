@@ -44,7 +44,7 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
     let limit = cfg.stringnet.max_edge_m;
     // Teams whose slots are closer than the authors' safety distance (N ≳ 150 at the default
     // ratio) keep the fitted avoidance's R_min instead (docs/paper_map.md, "Mission structure").
-    let safety_m = if mission.derived.formations.min_slot_separation_m() < DEFENDER_SAFETY_M + 1.0 {
+    let safety_m = if mission.derived.geometry.formations.min_slot_separation_m() < DEFENDER_SAFETY_M + 1.0 {
         DEFENDER_MIN_SEPARATION_M
     } else {
         DEFENDER_SAFETY_M

@@ -259,7 +259,7 @@ pub fn region_inputs(scenario: &Scenario, mode: Mode, delta: f64, tolerance_m: f
     let derived = Derived::from_scenario(scenario).map_err(|e| anyhow!("{}: {e}", c.name))?;
     let config = derived.dominance_config(scenario, mode == Mode::Paper, delta, tolerance_m);
     let params = DominanceParams::new(&config).map_err(InputError::from)?;
-    let f = &derived.formations;
+    let f = &derived.geometry.formations;
     Ok(RegionInputs {
         defenders_m: derived.dominance_defenders_m(scenario),
         plane_slots_in_body: f.plane_in_body.clone(),

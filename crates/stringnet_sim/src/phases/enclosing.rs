@@ -9,6 +9,7 @@ use super::{PhaseContext, SlotScratch, Transition};
 use crate::team::Team;
 use crate::tracking::Reference;
 use serde::{Deserialize, Serialize};
+use stringnet_math::geometry::point_inside_closed_net;
 use stringnet_math::{Quat, Vec3};
 
 /// Enclosing state: the frozen attitude and the ratchet centre.
@@ -30,16 +31,18 @@ impl Enclosing {
     /// slot; closes the net (`ToHerding`) once the morph is over and every member is within
     /// `b_close` of its sphere slot.
     pub fn guard(&self, team: &Team, ctx: &PhaseContext<'_>) -> Option<Transition> {
-        let b_close = ctx.derived.closing_tolerance_m;
-        let f = &ctx.derived.formations;
+        let b_close = ctx.geometry.closing_tolerance_m;
+        let f = &ctx.geometry.formations;
         match self.morph_start_s {
             // Stalled before the morph (docs/paper_map.md, "Stalled phases"): the morph begins.
             None => (team.stall.stalled || self.all_within(team, ctx, b_close, &f.hemisphere_in_body))
                 .then_some(Transition::StartMorph),
             Some(t0) => {
-                let morphed = ctx.t_s - t0 >= ctx.derived.morph_duration_s;
-                (morphed && self.all_within(team, ctx, b_close, &f.sphere_in_body))
-                    .then_some(Transition::ToHerding)
+                let morphed = ctx.t_s - t0 >= ctx.geometry.morph_duration_s;
+                if !(morphed && self.all_within(team, ctx, b_close, &f.sphere_in_body)) {
+                    return None;
+                }
+                Some(if holds_cluster(team, ctx) { Transition::ToHerding } else { Transition::ReSeek })
             }
         }
     }
@@ -47,7 +50,7 @@ impl Enclosing {
     /// The progress measure: the largest distance [m] of a member from its hemisphere slot (before
     /// the morph) or its sphere slot (after it began).
     pub fn progress_m(&self, team: &Team, ctx: &PhaseContext<'_>) -> f64 {
-        let f = &ctx.derived.formations;
+        let f = &ctx.geometry.formations;
         let slots = if self.morph_start_s.is_none() { &f.hemisphere_in_body } else { &f.sphere_in_body };
         team.members
             .iter()
@@ -82,8 +85,8 @@ impl Enclosing {
         scratch: &mut SlotScratch,
         refs: &mut [Reference],
     ) {
-        let f = &ctx.derived.formations;
-        let morph_s = ctx.derived.morph_duration_s;
+        let f = &ctx.geometry.formations;
+        let morph_s = ctx.geometry.morph_duration_s;
         let (s, ds_dt) = match self.morph_start_s {
             None => (0.5, 0.0),
             Some(t0) => {
@@ -128,6 +131,18 @@ impl Enclosing {
             start_s: t_s,
         }
     }
+}
+
+/// The close test of the closed loop (`docs/paper_map.md`, "Closed-loop defence"): every sensed
+/// member of the team's cluster is inside the closed net that would attach now (at the members'
+/// positions), and the cluster's spread is within the radius the team is designed for.
+pub fn holds_cluster(team: &Team, ctx: &PhaseContext<'_>) -> bool {
+    if ctx.estimate.spread_m > ctx.geometry.design.swarm_radius_m {
+        return false;
+    }
+    let closed = team.topology_of(&ctx.geometry.formations.closed_net);
+    let corners: Vec<Vec3> = ctx.defenders.iter().map(|d| d.position_m).collect();
+    ctx.cluster_sensed.iter().all(|s| point_inside_closed_net(s.position_m, &corners, &closed.faces))
 }
 
 /// The slots' common velocity in enclosing, consistent with the ratchet: while it clamps the

@@ -35,6 +35,23 @@ impl Gathering {
         Ok(Gathering { legs })
     }
 
+    /// Whether the plan no longer fits the cluster's observed motion: its gathering centre is
+    /// more than half the plane's radius off the cluster's line to `P` (`docs/paper_map.md`,
+    /// "Closed-loop defence"). A swarm that keeps to its line keeps its plan.
+    pub fn off_course(
+        plan: &GatheringPlan,
+        cluster_centre_m: Vec3,
+        protected_centre_m: Vec3,
+        plane_radius_m: f64,
+    ) -> bool {
+        let (closest, _) = stringnet_math::geometry::closest_point_on_segment(
+            plan.centre_m,
+            cluster_centre_m,
+            protected_centre_m,
+        );
+        closest.distance(plan.centre_m) > 0.5 * plane_radius_m
+    }
+
     /// Holding at rest until the swarm is sensed (no plan, no legs).
     pub fn holding() -> Gathering {
         Gathering { legs: Vec::new() }

@@ -2,7 +2,7 @@
 //! clamped velocity, moves toward `S` and the members track the rigid sphere around it
 //! (`docs/paper_map.md`, "Herding").
 
-use super::{CentreState, PhaseContext};
+use super::{CentreState, PhaseContext, Transition};
 use crate::team::Team;
 use crate::tracking::Reference;
 use serde::{Deserialize, Serialize};
@@ -26,19 +26,38 @@ pub struct Herding {
 }
 
 impl Herding {
+    /// After a defender's loss (`Team::remesh_pending`), `Remeshed` once every member is within
+    /// `b_close` of its sphere slot; otherwise the phase runs until the run ends.
+    pub fn guard(&self, team: &Team, ctx: &PhaseContext<'_>) -> Option<Transition> {
+        if !team.remesh_pending || team.members.len() != ctx.geometry.formations.n {
+            return None;
+        }
+        let sphere = &ctx.geometry.formations.sphere_in_body;
+        let b_close = ctx.geometry.closing_tolerance_m;
+        let arrived = team.members.iter().zip(&team.slot_of_member).all(|(&j, &l)| {
+            let goal = self.position_m + self.world_from_body * sphere[l];
+            ctx.defenders[j].position_m.distance(goal) <= b_close
+        });
+        arrived.then_some(Transition::Remeshed)
+    }
+
     /// The agent's input for this step.
     pub fn steer(&mut self, ctx: &PhaseContext<'_>) {
         let cfg = &ctx.scenario.config;
         // The law heads for the guide point around P's keep-out ball instead of S itself
         // (docs/paper_map.md, "Herding never goes through P").
         let d = ctx.derived;
-        let guide_m =
-            herding_guide_point(self.position_m, d.safe_centre_m, d.protected_centre_m, d.herding_keep_out_m);
+        let guide_m = herding_guide_point(
+            self.position_m,
+            d.safe_centre_m,
+            d.protected_centre_m,
+            ctx.geometry.herding_keep_out_m,
+        );
         self.accel_cmd_mps2 = herding_accel(
             self,
             ctx.t_s,
             guide_m,
-            ctx.scenario.rho_sn_m,
+            ctx.geometry.rho_sn_m,
             &cfg.herding,
             cfg.attackers.max_accel_mps2,
         );
@@ -47,7 +66,7 @@ impl Herding {
     /// Each member's sphere slot around the agent, moving with it.
     pub fn write_references(&self, team: &Team, ctx: &PhaseContext<'_>, refs: &mut [Reference]) {
         let cd = ctx.scenario.config.drag_coeff;
-        let sphere = &ctx.derived.formations.sphere_in_body;
+        let sphere = &ctx.geometry.formations.sphere_in_body;
         let accel = self.accel_cmd_mps2 - cd * self.velocity_mps.length() * self.velocity_mps;
         for (&j, &l) in team.members.iter().zip(&team.slot_of_member) {
             refs[j] = Reference {

@@ -26,9 +26,10 @@ pub use seeking::Seeking;
 use crate::agent::AgentState;
 use crate::derived::Derived;
 use crate::mission::Event;
-use crate::perception::SwarmEstimate;
+use crate::perception::{SensedAttacker, SwarmEstimate};
 use crate::scenario::Scenario;
 use crate::team::Team;
+use crate::team_geometry::TeamGeometry;
 use crate::tracking::Reference;
 use serde::{Deserialize, Serialize};
 use stringnet_math::dynamics::TimeStep;
@@ -103,6 +104,11 @@ pub enum Transition {
     StartMorph,
     /// The closed net attaches; the herding agent takes over.
     ToHerding,
+    /// The closed net would not hold every member of the cluster: the hemisphere becomes a plane
+    /// body again and seeks (`docs/paper_map.md`, "Closed-loop defence").
+    ReSeek,
+    /// After a defender's loss every member is at its new slot: the whole closed net attaches again.
+    Remeshed,
 }
 
 /// What a phase may read: the frozen snapshot of the step and what was derived once.
@@ -112,14 +118,19 @@ pub struct PhaseContext<'a> {
     pub scenario: &'a Scenario,
     /// What was derived from it once.
     pub derived: &'a Derived,
+    /// The team's net geometry.
+    pub geometry: &'a TeamGeometry,
     /// Simulated time [s] at the start of the step.
     pub t_s: f64,
-    /// The defenders' estimate of the swarm.
+    /// The defenders' estimate of the team's attackers (its cluster; the whole swarm for the
+    /// paper's one team).
     pub estimate: SwarmEstimate,
     /// Every defender's state [world], by defender id.
     pub defenders: &'a [AgentState],
     /// Every attacker's state [world], by attacker id.
     pub attackers: &'a [AgentState],
+    /// What the defenders sense of the team's cluster (its members only).
+    pub cluster_sensed: &'a [SensedAttacker],
 }
 
 /// The formation's centre as written in `trajectory.csv` (role `centre`).
@@ -181,7 +192,8 @@ pub fn guard(team: &Team, ctx: &PhaseContext<'_>) -> Option<Transition> {
         Phase::Gathering(g) => g.guard(team, ctx),
         Phase::Seeking(s) => s.guard(team, ctx),
         Phase::Enclosing(e) => e.guard(team, ctx),
-        Phase::Herding(_) | Phase::Done => None,
+        Phase::Herding(h) => h.guard(team, ctx),
+        Phase::Done => None,
     }
 }
 
@@ -193,7 +205,7 @@ pub fn apply(team: &mut Team, transition: Transition, ctx: &PhaseContext<'_>, ev
         (Phase::Gathering(_), Transition::ToSeeking) => {
             let Some(plan) = &team.plan else { return };
             let seeking = Seeking::from_plan(plan);
-            team.attach_net(crate::world::NetState::Open, &ctx.derived.formations, t, events);
+            team.attach_net(crate::world::NetState::Open, &ctx.geometry.formations, t, events);
             Phase::Seeking(seeking)
         }
         (Phase::Seeking(s), Transition::ToEnclosing) => Phase::Enclosing(s.to_enclosing(ctx)),
@@ -201,9 +213,18 @@ pub fn apply(team: &mut Team, transition: Transition, ctx: &PhaseContext<'_>, ev
             events.push(Event::MorphStarted { t_s: t, team: team.id });
             Phase::Enclosing(e.with_morph_started(t))
         }
+        (Phase::Enclosing(e), Transition::ReSeek) => {
+            events.push(Event::ReSeek { t_s: t, team: team.id });
+            Phase::Seeking(Seeking::from_enclosing(e, ctx.geometry.rho_sn_m))
+        }
+        (Phase::Herding(_), Transition::Remeshed) => {
+            team.attach_net(crate::world::NetState::Closed, &ctx.geometry.formations, t, events);
+            team.remesh_pending = false;
+            return;
+        }
         (Phase::Enclosing(e), Transition::ToHerding) => {
             let herding = e.to_herding(t);
-            team.attach_net(crate::world::NetState::Closed, &ctx.derived.formations, t, events);
+            team.attach_net(crate::world::NetState::Closed, &ctx.geometry.formations, t, events);
             team.record_enclosure(ctx.defenders, ctx.attackers, t, events);
             team.phase_times.closed = Some(t);
             Phase::Herding(herding)

@@ -34,6 +34,21 @@ impl Seeking {
         }
     }
 
+    /// Back from enclosing (the close test failed, `docs/paper_map.md`, "Closed-loop defence"):
+    /// the plane's centre at the hemisphere's apex, moving with it, with its attitude.
+    pub fn from_enclosing(e: &Enclosing, rho_sn_m: f64) -> Seeking {
+        let mut body =
+            VirtualBody::at_rest(e.centre_m - rho_sn_m * (e.world_from_body * Vec3::Z), e.world_from_body);
+        body.velocity_mps = e.centre_velocity_mps;
+        Seeking { body, translation_cmd_mps2: Vec3::ZERO, angular_cmd_body_radps2: Vec3::ZERO }
+    }
+
+    /// Whether the cluster has got behind the plane (between it and `P`, or past it): seeking
+    /// cannot catch it from here and the team re-plans its gathering.
+    pub fn fell_behind(&self, estimate_centre_m: Vec3) -> bool {
+        self.body.body_z().dot(estimate_centre_m - self.body.position_m) < 0.0
+    }
+
     /// The one-sided end test: axial distance `ẑ_body·(r_ac − c) ≤ ρ_sn + ε1`, lateral offset
     /// `≤ ε1`, attitude error `≤ ε2`.
     /// Once the phase has stalled (`docs/paper_map.md`, "Stalled phases"), enclosing begins from
@@ -44,7 +59,7 @@ impl Seeking {
         let rel = est.centre_m - body.position_m;
         let axial = z.dot(rel);
         let lateral = (rel - axial * z).length();
-        let done = axial <= ctx.scenario.rho_sn_m + cfg.end_distance_m
+        let done = axial <= ctx.geometry.rho_sn_m + cfg.end_distance_m
             && lateral <= cfg.end_distance_m
             && body.pointing_error_rad(est.centre_m).to_degrees() <= cfg.end_angle_deg;
         (done || team.stall.stalled).then_some(Transition::ToEnclosing)
@@ -52,7 +67,7 @@ impl Seeking {
 
     /// The progress measure: the distance [m] of the body from its target, the future apex.
     pub fn progress_m(&self, ctx: &PhaseContext<'_>) -> f64 {
-        let target = ctx.estimate.centre_m - ctx.scenario.rho_sn_m * self.body.body_z();
+        let target = ctx.estimate.centre_m - ctx.geometry.rho_sn_m * self.body.body_z();
         self.body.position_m.distance(target)
     }
 
@@ -61,7 +76,7 @@ impl Seeking {
     pub fn steer(&mut self, ctx: &PhaseContext<'_>) {
         let (d, est, cd) = (ctx.derived, &ctx.estimate, ctx.scenario.config.drag_coeff);
         let body = &mut self.body;
-        let target = est.centre_m - ctx.scenario.rho_sn_m * body.body_z();
+        let target = est.centre_m - ctx.geometry.rho_sn_m * body.body_z();
         let trans = seek_translation_accel(body, target, est.velocity_mps, &d.seek_translation, cd);
         let rot = seek_attitude_accel(body, est.centre_m, &d.seek_attitude);
         self.translation_cmd_mps2 = trans;
@@ -72,7 +87,7 @@ impl Seeking {
 
     /// Each member's plane slot carried by the body, with the R(q) velocity and acceleration terms.
     pub fn write_references(&self, team: &Team, ctx: &PhaseContext<'_>, refs: &mut [Reference]) {
-        let plane = &ctx.derived.formations.plane_in_body;
+        let plane = &ctx.geometry.formations.plane_in_body;
         for (&j, &l) in team.members.iter().zip(&team.slot_of_member) {
             refs[j] = self.body.slot_kinematics(plane[l]);
         }
@@ -89,7 +104,7 @@ impl Seeking {
         let z = body.body_z();
         let est = &ctx.estimate;
         let (centre_m, clamped) =
-            ratchet_centre(body.position_m + ctx.scenario.rho_sn_m * z, est.centre_m, z);
+            ratchet_centre(body.position_m + ctx.geometry.rho_sn_m * z, est.centre_m, z);
         Enclosing {
             world_from_body: body.world_from_body,
             centre_m,

@@ -1,0 +1,302 @@
+//! The closed loop of the defence (`docs/paper_map.md`, "Closed-loop defence"): what the
+//! defenders sense is clustered at a fixed rate with stable ids, defenders are allocated to the
+//! clusters as teams (bottleneck over the gathering time, each team at least Algorithm 1's minimum
+//! for its cluster's radius), and the defenders left over hold a picket between the most urgent
+//! unserved cluster and `P`. The pure algorithms are in `stringnet_math::{clusters, allocation}`;
+//! this module keeps their state between re-plans and turns their answers into team orders.
+
+use crate::perception::{SensedAttacker, SwarmEstimate, swarm_estimate};
+use crate::scenario::Scenario;
+use crate::team_geometry::TeamDesign;
+use serde::{Deserialize, Serialize};
+use stringnet_math::Vec3;
+use stringnet_math::allocation::{
+    AllocationError, AvailableDefender, TeamDemand, carry_over, reallocate_teams, team_size,
+};
+use stringnet_math::clusters::{
+    Cluster, ClusterEvent, ClusterId, ClusterParams, RawCluster, cluster_attackers, track_clusters,
+};
+use stringnet_math::param::ParamError;
+use stringnet_math::time_optimal::rest_to_rest_time_s;
+
+/// How often [s] the defenders re-cluster what they sense and re-check their plans.
+pub const REPLAN_PERIOD_S: f64 = 1.0;
+
+/// How long [s] a change of the clusters may stay unsettled before the defence re-allocates
+/// anyway (a change re-allocates once the next re-clustering confirms it).
+pub const SETTLE_S: f64 = 3.0;
+
+/// Distance [m] from an unserved cluster, toward `P`, at which the picket holds (at most).
+pub const PICKET_STANDOFF_M: f64 = 80.0;
+
+/// One cluster as the defence remembers it between re-plans.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrackedCluster {
+    /// Its stable id.
+    pub id: ClusterId,
+    /// Attacker ids, ascending.
+    pub members: Vec<usize>,
+    /// Mean position [m; world] when clustered.
+    pub centroid_m: Vec3,
+    /// Centre [m; world] of its enclosing ball.
+    pub ball_centre_m: Vec3,
+    /// Radius [m] of its enclosing ball.
+    pub radius_m: f64,
+}
+
+impl TrackedCluster {
+    fn from_cluster(c: &Cluster) -> TrackedCluster {
+        TrackedCluster {
+            id: c.id,
+            members: c.shape.members.clone(),
+            centroid_m: c.shape.centroid_m,
+            ball_centre_m: c.shape.ball_centre_m,
+            radius_m: c.shape.radius_m,
+        }
+    }
+
+    fn to_cluster(&self) -> Cluster {
+        Cluster {
+            id: self.id,
+            shape: RawCluster {
+                members: self.members.clone(),
+                centroid_m: self.centroid_m,
+                ball_centre_m: self.ball_centre_m,
+                radius_m: self.radius_m,
+            },
+        }
+    }
+}
+
+/// The defence's memory between re-plans (part of the world; serialised in checkpoints).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct DefenceState {
+    /// The free attackers' clusters at the last re-plan.
+    pub clusters: Vec<TrackedCluster>,
+    /// The next fresh cluster id.
+    pub next_cluster_id: u32,
+    /// When [s] the next re-plan is due.
+    pub next_replan_s: f64,
+    /// Whether each defender has been lost (`[[faults]]`), by defender id.
+    pub lost: Vec<bool>,
+    /// Whether each fault of the scenario has been applied, by fault index.
+    pub faults_applied: Vec<bool>,
+    /// `(defender id, cluster)` of the last allocation (to keep assignments stable).
+    pub allocation: Vec<(usize, ClusterId)>,
+    /// The cluster the reserves picket (an unserved cluster), if any.
+    pub picket: Option<ClusterId>,
+    /// Since when [s] the clusters have changed without a re-allocation (`None`: settled).
+    pub unsettled_since_s: Option<f64>,
+    /// The cluster changes seen since then (for keeping assignments through them).
+    pub unsettled_events: Vec<ClusterEvent>,
+}
+
+impl DefenceState {
+    /// Nothing clustered, nothing lost.
+    pub fn new(n_defenders: usize, n_faults: usize) -> DefenceState {
+        DefenceState {
+            lost: vec![false; n_defenders],
+            faults_applied: vec![false; n_faults],
+            ..DefenceState::default()
+        }
+    }
+
+    /// Notes the changes of one re-clustering at `t_s`; returns the changes to re-allocate for
+    /// once they are confirmed (the next re-clustering sees no new change, or [`SETTLE_S`] passed),
+    /// else `None`.
+    pub fn settle(&mut self, events: Vec<ClusterEvent>, t_s: f64) -> Option<Vec<ClusterEvent>> {
+        let quiet = events.is_empty();
+        if !quiet {
+            self.unsettled_events.extend(events);
+            self.unsettled_since_s.get_or_insert(t_s);
+        }
+        let since = self.unsettled_since_s?;
+        (quiet || t_s - since >= SETTLE_S).then(|| {
+            self.unsettled_since_s = None;
+            std::mem::take(&mut self.unsettled_events)
+        })
+    }
+
+    /// The cluster with id `id`, if it still exists.
+    pub fn cluster(&self, id: ClusterId) -> Option<&TrackedCluster> {
+        self.clusters.iter().find(|c| c.id == id)
+    }
+
+    /// Re-clusters the sensed attackers that are not `excluded` (by attacker id: already held by
+    /// a closed net or no longer free) and matches the clusters to the previous ones; returns what
+    /// changed.
+    pub fn recluster(
+        &mut self,
+        sensed: &[SensedAttacker],
+        excluded: &[bool],
+        params: ClusterParams,
+    ) -> Vec<ClusterEvent> {
+        let (ids, positions): (Vec<usize>, Vec<Vec3>) = sensed
+            .iter()
+            .filter(|s| !excluded.get(s.id).copied().unwrap_or(false))
+            .map(|s| (s.id, s.position_m))
+            .unzip();
+        let raw = cluster_attackers(&ids, &positions, params);
+        let previous: Vec<Cluster> = self.clusters.iter().map(TrackedCluster::to_cluster).collect();
+        let tracking = track_clusters(&previous, ClusterId(self.next_cluster_id), raw);
+        self.clusters = tracking.clusters.iter().map(TrackedCluster::from_cluster).collect();
+        self.next_cluster_id = tracking.next_id.0;
+        tracking.events
+    }
+}
+
+/// The clustering the defence uses: single linkage at ρ_ac, balls at most ρ_ac.
+pub fn cluster_params(scenario: &Scenario) -> Result<ClusterParams, ParamError> {
+    let rho_ac = scenario.config.stringnet.swarm_radius_m;
+    ClusterParams::new(rho_ac, rho_ac)
+}
+
+/// The estimate of the attackers `members` (ascending ids) from what was sensed; `None` when none
+/// of them is sensed. The sum runs in the sensed order, so for the whole swarm it is
+/// [`swarm_estimate`] to the bit.
+pub fn cluster_estimate(
+    sensed: &[SensedAttacker],
+    members: &[usize],
+    scratch: &mut Vec<SensedAttacker>,
+) -> Option<SwarmEstimate> {
+    scratch.clear();
+    scratch.extend(sensed.iter().filter(|s| members.binary_search(&s.id).is_ok()).copied());
+    swarm_estimate(scratch)
+}
+
+/// One team the allocation asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TeamOrder {
+    /// The cluster it takes.
+    pub cluster: ClusterId,
+    /// Its design (the radius its net holds, how many defenders it gets).
+    pub design: TeamDesign,
+    /// Its defenders, ascending ids (its net takes the first of them that its geometry admits).
+    pub defenders: Vec<usize>,
+}
+
+/// What an allocation decided.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Orders {
+    /// The teams, in the order of the clusters' urgency.
+    pub teams: Vec<TeamOrder>,
+    /// Defenders given to no team (they picket).
+    pub reserves: Vec<usize>,
+    /// Clusters left without a team, most urgent first.
+    pub unserved: Vec<ClusterId>,
+}
+
+/// The radius [m] a team's net is designed for, for a cluster of measured radius `radius_m`:
+/// ρ_ac when the cluster is the only one (the paper's team), else the cluster's radius plus
+/// `margin_m`, at most ρ_ac.
+fn design_radius_m(scenario: &Scenario, only_cluster: bool, radius_m: f64, margin_m: f64) -> f64 {
+    let rho_ac = scenario.config.stringnet.swarm_radius_m;
+    if only_cluster { rho_ac } else { (radius_m + margin_m).min(rho_ac) }
+}
+
+/// Allocates `available` defenders to `clusters` (`docs/paper_map.md`, "Closed-loop defence"):
+/// each cluster's team is sized by Algorithm 1 for its design radius (the cluster's radius plus
+/// b_d, or b_d/2, or nothing: the largest margin with which every cluster can be served), the
+/// defenders go by the exact bottleneck allocation over the rest-to-rest time to the cluster,
+/// kept where the bottleneck allows from `previous` (mapped through `events`), and spare
+/// defenders join the teams (fewest first, the nearest spare) — with one cluster, all of them.
+pub fn allocate(
+    scenario: &Scenario,
+    clusters: &[TrackedCluster],
+    available: &[AvailableDefender],
+    previous: &[(usize, ClusterId)],
+    events: &[ClusterEvent],
+    protected_centre_m: Vec3,
+    planning_accel_mps2: f64,
+) -> Result<Orders, AllocationError> {
+    let s = &scenario.config.stringnet;
+    let only = clusters.len() == 1;
+    let v_a = scenario.attacker_limits.max_speed_mps();
+    let rho_p = scenario.config.protected_area.radius_m;
+    let demands_with = |margin_m: f64| -> Result<Vec<(TeamDemand, f64)>, AllocationError> {
+        clusters
+            .iter()
+            .map(|c| {
+                let design_m = design_radius_m(scenario, only, c.radius_m, margin_m);
+                let n = team_size(design_m, s.tracking_error_m, s.max_edge_m, s.radius_rule)?;
+                let time_to_protected_s = (c.centroid_m.distance(protected_centre_m) - rho_p).max(0.0) / v_a;
+                let demand = TeamDemand {
+                    cluster: c.id,
+                    gathering_point_m: c.centroid_m,
+                    team_size: n,
+                    time_to_protected_s,
+                };
+                Ok((demand, design_m))
+            })
+            .collect()
+    };
+    let margins = [s.tracking_error_m, 0.5 * s.tracking_error_m, 0.0];
+    let mut chosen = demands_with(margins[0])?;
+    for &m in &margins {
+        chosen = demands_with(m)?;
+        if chosen.iter().map(|(d, _)| d.team_size).sum::<usize>() <= available.len() {
+            break;
+        }
+    }
+    let demands: Vec<TeamDemand> = chosen.iter().map(|(d, _)| *d).collect();
+    let drag = scenario.config.drag_coeff;
+    let time_s = |d: f64| rest_to_rest_time_s(d, planning_accel_mps2, drag);
+    let allocation = reallocate_teams(available, &demands, time_s, &carry_over(previous, events))?;
+    let mut teams: Vec<TeamOrder> = Vec::new();
+    let mut by_urgency: Vec<&(TeamDemand, f64)> =
+        chosen.iter().filter(|(d, _)| !allocation.unserved.contains(&d.cluster)).collect();
+    by_urgency.sort_by(|a, b| {
+        a.0.time_to_protected_s.total_cmp(&b.0.time_to_protected_s).then(a.0.cluster.cmp(&b.0.cluster))
+    });
+    for (demand, design_m) in by_urgency {
+        let defenders: Vec<usize> =
+            allocation.teams.iter().filter(|(_, c)| *c == demand.cluster).map(|(d, _)| *d).collect();
+        teams.push(TeamOrder {
+            cluster: demand.cluster,
+            design: TeamDesign { swarm_radius_m: *design_m, defenders: defenders.len() },
+            defenders,
+        });
+    }
+    let mut spare = allocation.reserves.clone();
+    let position_of = |id: usize| available.iter().find(|d| d.id == id).map_or(Vec3::ZERO, |d| d.position_m);
+    while !spare.is_empty() && !teams.is_empty() {
+        let k = (0..teams.len()).min_by_key(|&k| teams[k].defenders.len()).unwrap_or(0);
+        let goal = clusters.iter().find(|c| c.id == teams[k].cluster).map_or(Vec3::ZERO, |c| c.centroid_m);
+        let nearest = (0..spare.len())
+            .min_by(|&a, &b| {
+                position_of(spare[a]).distance(goal).total_cmp(&position_of(spare[b]).distance(goal))
+            })
+            .unwrap_or(0);
+        let id = spare.remove(nearest);
+        teams[k].defenders.push(id);
+    }
+    for t in &mut teams {
+        t.defenders.sort_unstable();
+        t.design.defenders = t.defenders.len();
+    }
+    Ok(Orders { teams, reserves: spare, unserved: allocation.unserved })
+}
+
+/// Where reserve `k` of `n` holds the picket against a cluster at `cluster_centre_m`: on its line
+/// to `P`, [`PICKET_STANDOFF_M`] from it (less when `P` is nearer), spread on a ring of 15 m
+/// around that point across the line.
+pub fn picket_point_m(
+    cluster_centre_m: Vec3,
+    protected_centre_m: Vec3,
+    protected_radius_m: f64,
+    k: usize,
+    n: usize,
+) -> Vec3 {
+    let to_p = protected_centre_m - cluster_centre_m;
+    let distance = to_p.length();
+    let axis = if distance > 1e-9 { to_p / distance } else { Vec3::X };
+    let standoff = PICKET_STANDOFF_M.min((distance - protected_radius_m - 20.0).max(0.0));
+    let centre = cluster_centre_m + standoff * axis;
+    if n <= 1 {
+        return centre;
+    }
+    let e1 = crate::attackers::steer::perpendicular(axis);
+    let e2 = axis.cross(e1);
+    let theta = std::f64::consts::TAU * k as f64 / n as f64;
+    centre + 15.0 * (e1 * theta.cos() + e2 * theta.sin())
+}
