@@ -131,6 +131,10 @@ impl DefenceState {
         excluded: &[bool],
         params: ClusterParams,
     ) -> Vec<ClusterEvent> {
+        if sensed.is_empty() {
+            // Nothing sensed (the swarm left the sensing zone): the clusters stand as they were.
+            return Vec::new();
+        }
         let (ids, positions): (Vec<usize>, Vec<Vec3>) = sensed
             .iter()
             .filter(|s| !excluded.get(s.id).copied().unwrap_or(false))
@@ -299,4 +303,21 @@ pub fn picket_point_m(
     let e2 = axis.cross(e1);
     let theta = std::f64::consts::TAU * k as f64 / n as f64;
     centre + 15.0 * (e1 * theta.cos() + e2 * theta.sin())
+}
+
+/// Where in `S` a team herds when several teams herd (`docs/paper_map.md`, "Closed-loop
+/// defence"): of 32 directions spread over the sphere (Fibonacci lattice), the point at
+/// `offset_m` from `S`'s centre farthest from the other herding teams' goals, so that their nets
+/// meet as little as they can while the whole net (and every attacker in it) ends inside `S`.
+pub fn herding_goal_apart_m(safe_centre_m: Vec3, offset_m: f64, others_m: &[Vec3]) -> Vec3 {
+    const N: usize = 32;
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let candidate = |k: usize| {
+        let z = 1.0 - 2.0 * (k as f64 + 0.5) / N as f64;
+        let r = (1.0 - z * z).sqrt();
+        let phi = golden * k as f64;
+        safe_centre_m + offset_m.max(0.0) * Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    };
+    let clearance = |p: Vec3| others_m.iter().map(|o| o.distance(p)).fold(f64::INFINITY, f64::min);
+    (0..N).map(candidate).max_by(|a, b| clearance(*a).total_cmp(&clearance(*b))).unwrap_or(safe_centre_m)
 }

@@ -33,6 +33,10 @@ pub struct Derived {
     pub avoidance: AvoidanceParams,
     /// Seeking translation gains.
     pub seek_translation: SeekTranslationGains,
+    /// Seeking translation gains while the cluster recedes from the plane: each term capped at
+    /// half the planning bound, so that the plane can catch a swarm that flies away at full speed
+    /// (`docs/paper_map.md`, "Closed-loop defence").
+    pub seek_chase: SeekTranslationGains,
     /// Seeking attitude gains.
     pub seek_attitude: AttitudeGains,
     /// The integration step.
@@ -69,6 +73,7 @@ impl Derived {
         )?;
         let sk = &cfg.seeking;
         let cap = sk.cap_fraction_of_attacker_accel * cfg.attackers.max_accel_mps2;
+        let chase_cap = 0.5 * planning_limits.max_accel_mps2();
         // Slot spacing vs avoidance (docs/paper_map.md, "Gathering cannot deadlock").
         let avoidance = AvoidanceParams::fitted_to_slots(geometry.formations.min_slot_separation_m())?;
         Ok(Derived {
@@ -78,6 +83,12 @@ impl Derived {
             enclosing_pd: EnclosingPd::spec_default(&scenario.defender_limits)?,
             avoidance,
             seek_translation: SeekTranslationGains::new(sk.position_gain, sk.velocity_gain, cap, cap)?,
+            seek_chase: SeekTranslationGains::new(
+                sk.position_gain,
+                sk.velocity_gain,
+                chase_cap.max(cap),
+                chase_cap.max(cap),
+            )?,
             seek_attitude: AttitudeGains::new(
                 sk.attitude_gain,
                 sk.attitude_damping,

@@ -10,7 +10,7 @@ use crate::agent::AgentState;
 use crate::attackers::{AttackerPolicy, AttackerView};
 use crate::defence::{
     DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate, cluster_estimate,
-    cluster_params, picket_point_m,
+    cluster_params, herding_goal_apart_m, picket_point_m,
 };
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
@@ -607,9 +607,16 @@ impl Mission {
             .map(|(t, g)| {
                 t.is_active()
                     && (matches!(t.phase, Phase::Herding(_))
-                        || (matches!(t.phase, Phase::Enclosing(_))
-                            && t.members.len() == g.formations.n
-                            && t.cluster.is_some_and(|c| w.defence.cluster(c).is_some())))
+                        || match &t.phase {
+                            // Enclosing its whole cluster as it was when enclosing began.
+                            Phase::Enclosing(e) => {
+                                t.members.len() == g.formations.n
+                                    && t.cluster
+                                        .and_then(|c| w.defence.cluster(c))
+                                        .is_some_and(|c| c.members == e.committed)
+                            }
+                            _ => false,
+                        })
             })
             .collect();
         let held: Vec<ClusterId> =
@@ -839,12 +846,27 @@ impl Mission {
     /// unserved cluster (or hold their start), lost defenders get no reference.
     fn decide_and_steer(&mut self, events: &mut Vec<Event>) {
         let Mission { scenario, world, derived, scratch, geometries, .. } = self;
-        let World { teams, defenders, attackers, t_s, metrics, defence, .. } = world;
+        let World { teams, defenders, attackers, t_s, metrics, defence, fates, .. } = world;
         let refs = &mut scratch.references;
         refs.resize(defenders.len(), Reference::default());
         scratch.uses_enclosing_pd.clear();
         scratch.uses_enclosing_pd.resize(defenders.len(), false);
         let mut in_team = vec![false; defenders.len()];
+        let mut unheld: Vec<bool> = fates.iter().map(|f| f.fate == outcome::Fate::Free).collect();
+        for t in teams.iter().filter(|t| t.is_active() && matches!(t.phase, Phase::Herding(_))) {
+            for &i in &t.enclosed {
+                unheld[i] = false;
+            }
+        }
+        let herding_goals: Vec<Vec3> = teams
+            .iter()
+            .filter(|t| t.is_active())
+            .filter_map(|t| match &t.phase {
+                Phase::Herding(h) => Some(h.goal_m),
+                _ => None,
+            })
+            .collect();
+        let single_team = teams.len() == 1;
         for (team, geometry) in teams.iter_mut().zip(geometries.iter()) {
             if !team.is_active() {
                 continue;
@@ -854,10 +876,22 @@ impl Mission {
             } else {
                 team.cluster.and_then(|c| defence.cluster(c)).map_or(&[], |c| &c.members)
             };
+            let committed: &[usize] = match &team.phase {
+                Phase::Enclosing(e) => &e.committed,
+                _ => &[],
+            };
             scratch.cluster_sensed.clear();
-            scratch
-                .cluster_sensed
-                .extend(scratch.sensed.iter().filter(|s| members.binary_search(&s.id).is_ok()).copied());
+            scratch.cluster_sensed.extend(
+                scratch
+                    .sensed
+                    .iter()
+                    .filter(|s| {
+                        members.binary_search(&s.id).is_ok()
+                            || (committed.binary_search(&s.id).is_ok()
+                                && fates[s.id].fate == outcome::Fate::Free)
+                    })
+                    .copied(),
+            );
             let ctx = PhaseContext {
                 scenario,
                 derived,
@@ -867,6 +901,18 @@ impl Mission {
                 defenders,
                 attackers,
                 cluster_sensed: &scratch.cluster_sensed,
+                unheld: &unheld,
+                herding_goal_m: if single_team || !matches!(team.phase, Phase::Enclosing(_)) {
+                    derived.safe_centre_m
+                } else {
+                    herding_goal_apart_m(
+                        derived.safe_centre_m,
+                        scenario.config.safe_area.radius_m
+                            - geometry.rho_sn_m
+                            - scenario.config.stringnet.tracking_error_m,
+                        &herding_goals,
+                    )
+                },
             };
             if let Some(warning) = phases::watch_progress(team, &ctx) {
                 metrics.warnings += 1;

@@ -192,11 +192,14 @@ impl Team {
         self.reserves.retain(|&r| r != j);
     }
 
-    /// Which attackers the closed net holds at closure; an attacker outside is an event.
+    /// Which attackers the closed net holds at closure: every `free` attacker inside it; each of
+    /// `expected` (its cluster's members) left outside is an event.
     pub fn record_enclosure(
         &mut self,
         defenders: &[AgentState],
         attackers: &[AgentState],
+        free: &[bool],
+        expected: &[usize],
         t_s: f64,
         events: &mut Vec<Event>,
     ) {
@@ -204,9 +207,9 @@ impl Team {
         let faces = &self.net.topology.faces;
         self.enclosed.clear();
         for (i, a) in attackers.iter().enumerate() {
-            if point_inside_closed_net(a.position_m, &corners, faces) {
+            if free[i] && point_inside_closed_net(a.position_m, &corners, faces) {
                 self.enclosed.push(i);
-            } else {
+            } else if expected.contains(&i) {
                 events.push(Event::NotEnclosedAtClosure { t_s, team: self.id, attacker: i });
             }
         }

@@ -24,6 +24,10 @@ pub struct Enclosing {
     pub centre_velocity_mps: Vec3,
     /// When the morph to the sphere began [s], if it has.
     pub morph_start_s: Option<f64>,
+    /// The attackers (ids, ascending) of the team's cluster when enclosing began: the close test
+    /// wants every one of them still free inside the net (`docs/paper_map.md`, "Closed-loop defence").
+    #[serde(default)]
+    pub committed: Vec<usize>,
 }
 
 impl Enclosing {
@@ -121,9 +125,11 @@ impl Enclosing {
         Enclosing { morph_start_s: Some(t_s), ..self.clone() }
     }
 
-    /// The herding agent, starting at the enclosing centre with its clamped velocity.
-    pub fn to_herding(&self, t_s: f64) -> Herding {
+    /// The herding agent, starting at the enclosing centre with its clamped velocity, bound for
+    /// `goal_m` (in `S`).
+    pub fn to_herding(&self, t_s: f64, goal_m: Vec3) -> Herding {
         Herding {
+            goal_m,
             world_from_body: self.world_from_body,
             position_m: self.centre_m,
             velocity_mps: self.centre_velocity_mps,
@@ -134,7 +140,7 @@ impl Enclosing {
 }
 
 /// The close test of the closed loop (`docs/paper_map.md`, "Closed-loop defence"): every sensed
-/// member of the team's cluster is inside the closed net that would attach now (at the members'
+/// member of the team's cluster (and of its cluster when enclosing began) is inside the closed net that would attach now (at the members'
 /// positions), and the cluster's spread is within the radius the team is designed for.
 pub fn holds_cluster(team: &Team, ctx: &PhaseContext<'_>) -> bool {
     if ctx.estimate.spread_m > ctx.geometry.design.swarm_radius_m {

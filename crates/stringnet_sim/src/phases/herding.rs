@@ -13,6 +13,8 @@ use stringnet_math::{Quat, Vec3};
 /// Herding state: the virtual agent that carries the rigid sphere.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Herding {
+    /// Where in `S` it herds to [m; world].
+    pub goal_m: Vec3,
     /// Attitude frozen since enclosing.
     pub world_from_body: Quat,
     /// Virtual agent position [m; world].
@@ -49,7 +51,7 @@ impl Herding {
         let d = ctx.derived;
         let guide_m = herding_guide_point(
             self.position_m,
-            d.safe_centre_m,
+            self.goal_m,
             d.protected_centre_m,
             ctx.geometry.herding_keep_out_m,
         );

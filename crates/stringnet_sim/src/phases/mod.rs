@@ -131,6 +131,11 @@ pub struct PhaseContext<'a> {
     pub attackers: &'a [AgentState],
     /// What the defenders sense of the team's cluster (its members only).
     pub cluster_sensed: &'a [SensedAttacker],
+    /// By attacker id: free and held by no closed net (what a closing net may take).
+    pub unheld: &'a [bool],
+    /// Where in `S` the team would herd its cluster if it closed now (`S`'s centre for the one
+    /// team; spread apart for several, `docs/paper_map.md`, "Closed-loop defence").
+    pub herding_goal_m: Vec3,
 }
 
 /// The formation's centre as written in `trajectory.csv` (role `centre`).
@@ -162,7 +167,7 @@ pub fn watch_progress(team: &mut Team, ctx: &PhaseContext<'_>) -> Option<Event> 
         Phase::Gathering(g) => g.progress_m(team, ctx)?,
         Phase::Seeking(s) => s.progress_m(ctx),
         Phase::Enclosing(e) => e.progress_m(team, ctx),
-        Phase::Herding(h) => h.position_m.distance(ctx.derived.safe_centre_m),
+        Phase::Herding(h) => h.position_m.distance(h.goal_m),
         Phase::Done => return None,
     };
     let stall_s = ctx.scenario.config.time.stall_s;
@@ -223,9 +228,10 @@ pub fn apply(team: &mut Team, transition: Transition, ctx: &PhaseContext<'_>, ev
             return;
         }
         (Phase::Enclosing(e), Transition::ToHerding) => {
-            let herding = e.to_herding(t);
+            let herding = e.to_herding(t, ctx.herding_goal_m);
+            let committed = e.committed.clone();
             team.attach_net(crate::world::NetState::Closed, &ctx.geometry.formations, t, events);
-            team.record_enclosure(ctx.defenders, ctx.attackers, t, events);
+            team.record_enclosure(ctx.defenders, ctx.attackers, ctx.unheld, &committed, t, events);
             team.phase_times.closed = Some(t);
             Phase::Herding(herding)
         }

@@ -77,7 +77,11 @@ impl Seeking {
         let (d, est, cd) = (ctx.derived, &ctx.estimate, ctx.scenario.config.drag_coeff);
         let body = &mut self.body;
         let target = est.centre_m - ctx.geometry.rho_sn_m * body.body_z();
-        let trans = seek_translation_accel(body, target, est.velocity_mps, &d.seek_translation, cd);
+        // A cluster that recedes from the plane is chased at the defenders' pace (the closed
+        // loop); one that comes at it is met as in the paper.
+        let gains =
+            if est.velocity_mps.dot(body.body_z()) > 0.0 { &d.seek_chase } else { &d.seek_translation };
+        let trans = seek_translation_accel(body, target, est.velocity_mps, gains, cd);
         let rot = seek_attitude_accel(body, est.centre_m, &d.seek_attitude);
         self.translation_cmd_mps2 = trans;
         self.angular_cmd_body_radps2 = rot;
@@ -110,6 +114,7 @@ impl Seeking {
             centre_m,
             centre_velocity_mps: ratchet_velocity(est.velocity_mps, z, clamped),
             morph_start_s: None,
+            committed: ctx.cluster_sensed.iter().map(|s| s.id).collect(),
         }
     }
 
