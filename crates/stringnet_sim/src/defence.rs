@@ -24,7 +24,10 @@ pub const REPLAN_PERIOD_S: f64 = 1.0;
 
 /// How long [s] a change of the clusters may stay unsettled before the defence re-allocates
 /// anyway (a change re-allocates once the next re-clustering confirms it).
-pub const SETTLE_S: f64 = 3.0;
+pub const SETTLE_S: f64 = 6.0;
+
+/// Re-clusterings in a row without a change that confirm a change of the clusters.
+pub const QUIET_TICKS: u32 = 3;
 
 /// Distance [m] from an unserved cluster, toward `P`, at which the picket holds (at most).
 pub const PICKET_STANDOFF_M: f64 = 80.0;
@@ -89,6 +92,9 @@ pub struct DefenceState {
     pub unsettled_since_s: Option<f64>,
     /// The cluster changes seen since then (for keeping assignments through them).
     pub unsettled_events: Vec<ClusterEvent>,
+    /// Re-clusterings in a row without a change since the last change.
+    #[serde(default)]
+    pub quiet_ticks: u32,
 }
 
 impl DefenceState {
@@ -102,16 +108,18 @@ impl DefenceState {
     }
 
     /// Notes the changes of one re-clustering at `t_s`; returns the changes to re-allocate for
-    /// once they are confirmed (the next re-clustering sees no new change, or [`SETTLE_S`] passed),
-    /// else `None`.
+    /// once they are confirmed ([`QUIET_TICKS`] re-clusterings in a row see no new change, or
+    /// [`SETTLE_S`] passed), else `None`.
     pub fn settle(&mut self, events: Vec<ClusterEvent>, t_s: f64) -> Option<Vec<ClusterEvent>> {
-        let quiet = events.is_empty();
-        if !quiet {
+        if events.is_empty() {
+            self.quiet_ticks = self.quiet_ticks.saturating_add(1);
+        } else {
+            self.quiet_ticks = 0;
             self.unsettled_events.extend(events);
             self.unsettled_since_s.get_or_insert(t_s);
         }
         let since = self.unsettled_since_s?;
-        (quiet || t_s - since >= SETTLE_S).then(|| {
+        (self.quiet_ticks >= QUIET_TICKS || t_s - since >= SETTLE_S).then(|| {
             self.unsettled_since_s = None;
             std::mem::take(&mut self.unsettled_events)
         })
