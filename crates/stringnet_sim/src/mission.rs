@@ -24,7 +24,6 @@ use crate::tracking::Reference;
 use crate::world::{AttachedNet, Metrics, NetState, World};
 use stringnet_math::Vec3;
 use stringnet_math::allocation::AvailableDefender;
-use stringnet_math::assignment::{AssignmentError, CostMatrix, bottleneck_assignment};
 use stringnet_math::avoidance::avoidance_accel_against_all;
 use stringnet_math::clusters::{ClusterEvent, ClusterId};
 use stringnet_math::formation::FormationError;
@@ -185,9 +184,6 @@ pub enum MissionError {
     /// No subset of the defenders meets Condition 1 (the validator refuses such scenarios).
     #[error("no subset of the {0} defenders meets Condition 1")]
     NoAdmissibleTeam(usize),
-    /// An assignment could not be solved.
-    #[error(transparent)]
-    Assignment(#[from] AssignmentError),
     /// The allocation of defenders to clusters failed.
     #[error(transparent)]
     Allocation(#[from] stringnet_math::allocation::AllocationError),
@@ -656,7 +652,7 @@ impl Mission {
                     && !kept[k]
                     && t.is_active()
                     && defenders == order.defenders
-                    && t.design.swarm_radius_m == order.design.swarm_radius_m
+                    && t.design == order.design
                     && t.cluster.is_none_or(|c| c == order.cluster)
             });
             match same {
@@ -778,9 +774,8 @@ impl Mission {
     }
 
     /// After herding team `k` lost the holder of slot `l`: the nearest of its reserves, or of the
-    /// defenders in no team, takes the slot; with none, the members left form the largest
-    /// admissible sphere (new slots by the bottleneck assignment). The net keeps its hole until
-    /// every member is at its slot (`Transition::Remeshed`).
+    /// defenders in no team, takes the slot, and the whole closed net attaches again once it is
+    /// there (`Transition::Remeshed`); with none, the net keeps its hole.
     fn remesh(&mut self, k: usize, l: usize) -> Result<(), MissionError> {
         let w = &self.world;
         let team = &w.teams[k];
@@ -802,23 +797,8 @@ impl Mission {
             team.remesh_pending = true;
             return Ok(());
         }
-        let design = TeamDesign { swarm_radius_m: team.design.swarm_radius_m, defenders: team.members.len() };
-        let Some(geometry) = self.geometry_for(design)? else { return Ok(()) };
-        let n = geometry.net_size;
-        let sphere = &geometry.formations.sphere_in_body;
-        let positions: Vec<Vec3> = team.members.iter().map(|&j| w.defenders[j].position_m).collect();
-        let cost = CostMatrix::from_fn(n, positions.len(), |s, m| {
-            positions[m].distance(h.position_m + h.world_from_body * sphere[s])
-        })?;
-        let Some(assignment) = bottleneck_assignment(&cost) else { return Ok(()) };
-        let old = team.members.clone();
-        let team = &mut self.world.teams[k];
-        team.members = assignment.slot_of.iter().map(|&m| old[m]).collect();
-        team.slot_of_member = (0..n).collect();
-        team.reserves = old.iter().copied().filter(|j| !team.members.contains(j)).collect();
-        team.design = design;
-        team.remesh_pending = true;
-        self.geometries[k] = geometry;
+        // No one to take the slot: the net keeps its hole (docs/paper_map.md, "Faults"); re-meshing
+        // a closed net in motion would stretch its strings past R̄_sb on the way.
         Ok(())
     }
 

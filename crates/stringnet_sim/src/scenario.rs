@@ -28,6 +28,7 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("beyond-sensing", include_str!("../../../scenarios/beyond-sensing.toml")),
     ("large-100v50", include_str!("../../../scenarios/large-100v50.toml")),
     ("large-200v100", include_str!("../../../scenarios/large-200v100.toml")),
+    ("two-defenders-lost", include_str!("../../../scenarios/two-defenders-lost.toml")),
 ];
 
 /// A sphere in the world frame: the protected area `P` or the safe area `S`.

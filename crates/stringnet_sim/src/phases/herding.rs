@@ -29,18 +29,26 @@ pub struct Herding {
 
 impl Herding {
     /// After a defender's loss (`Team::remesh_pending`), `Remeshed` once every member is within
-    /// `b_close` of its sphere slot; otherwise the phase runs until the run ends.
+    /// b_d of its sphere slot and every edge of the whole closed net is at least 1 m below R̄_sb
+    /// (Condition 1 when it attaches); otherwise the phase runs until the run ends.
     pub fn guard(&self, team: &Team, ctx: &PhaseContext<'_>) -> Option<Transition> {
         if !team.remesh_pending || team.members.len() != ctx.geometry.formations.n {
             return None;
         }
         let sphere = &ctx.geometry.formations.sphere_in_body;
-        let b_close = ctx.geometry.closing_tolerance_m;
-        let arrived = team.members.iter().zip(&team.slot_of_member).all(|(&j, &l)| {
+        let b_d = ctx.scenario.config.stringnet.tracking_error_m;
+        let at_slots = team.members.iter().zip(&team.slot_of_member).all(|(&j, &l)| {
             let goal = self.position_m + self.world_from_body * sphere[l];
-            ctx.defenders[j].position_m.distance(goal) <= b_close
+            ctx.defenders[j].position_m.distance(goal) <= b_d
         });
-        arrived.then_some(Transition::Remeshed)
+        let limit_m = ctx.scenario.config.stringnet.max_edge_m - 1.0;
+        let short = || {
+            team.topology_of(&ctx.geometry.formations.closed_net)
+                .edges
+                .iter()
+                .all(|e| ctx.defenders[e[0]].position_m.distance(ctx.defenders[e[1]].position_m) < limit_m)
+        };
+        (at_slots && short()).then_some(Transition::Remeshed)
     }
 
     /// The agent's input for this step.
@@ -70,10 +78,22 @@ impl Herding {
         let cd = ctx.scenario.config.drag_coeff;
         let sphere = &ctx.geometry.formations.sphere_in_body;
         let accel = self.accel_cmd_mps2 - cd * self.velocity_mps.length() * self.velocity_mps;
+        let b_d = ctx.scenario.config.stringnet.tracking_error_m;
+        let transit_max_mps = 0.9 * ctx.scenario.defender_limits.max_speed_mps();
         for (&j, &l) in team.members.iter().zip(&team.slot_of_member) {
+            let slot_m = self.position_m + self.world_from_body * sphere[l];
+            // A reserve joining after a loss flies to its slot: the slot's velocity plus an
+            // approach of 0.1/s × the distance, within 0.9 v̄_d (docs/paper_map.md, "Faults").
+            let to_slot = slot_m - ctx.defenders[j].position_m;
+            let approach_mps = if team.remesh_pending && to_slot.length() > b_d {
+                let room = (transit_max_mps - self.velocity_mps.length()).max(0.0);
+                to_slot.normalize_or_zero() * (0.1 * to_slot.length()).min(room)
+            } else {
+                Vec3::ZERO
+            };
             refs[j] = Reference {
-                position_m: self.position_m + self.world_from_body * sphere[l],
-                velocity_mps: self.velocity_mps,
+                position_m: slot_m,
+                velocity_mps: self.velocity_mps + approach_mps,
                 accel_mps2: accel,
             };
         }
