@@ -15,7 +15,7 @@ fi
 "$PYTHON" -m venv "$VENV"
 "$VENV/bin/python" -m pip install -q --upgrade pip
 "$VENV/bin/python" -m pip install -q ./bindings/python
-"$VENV/bin/python" -m pip install -q pytest pettingzoo gymnasium numpy
+"$VENV/bin/python" -m pip install -q pytest pettingzoo gymnasium numpy pandas pyarrow
 # Ray is optional: when it cannot be installed on this Python the Ray test skips and says so.
 "$VENV/bin/python" -m pip install -q ray || echo "note: pip install ray failed; the Ray test will be skipped"
 # The CLI comparison test uses the release binary when it is built.

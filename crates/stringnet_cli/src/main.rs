@@ -9,6 +9,8 @@ mod input_error;
 mod output;
 mod progress;
 mod replay;
+mod run_writer;
+mod trajectory_parquet;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -1,6 +1,7 @@
 //! Observers of a run that produce its outputs (`docs/paper_map.md`, "What a run writes"): `summary.json`,
-//! `trajectory.csv`, `net.json` and `events.json`, as bytes. Writing them to disk (atomically) is
-//! the caller's job. Same scenario and seed → identical bytes, except `wall_time_s`.
+//! `trajectory.csv`, `net.json` and `events.json`, as bytes, and the sampled [`Trajectory`] itself
+//! (for `trajectory.parquet`). Writing them to disk (atomically) is the caller's job. Same scenario
+//! and seed → identical bytes, except `wall_time_s`.
 
 use crate::mission::{Event, Mission, Outcome, StepReport};
 use crate::outcome::AttackerFate;
@@ -8,13 +9,11 @@ use crate::phases;
 use crate::sampling::SampleSchedule;
 use crate::team::PhaseTimes;
 use crate::team::TeamId;
+pub use crate::trajectory::TRAJECTORY_HEADER;
+use crate::trajectory::{Role, Trajectory, TrajectoryRow};
 use crate::world::NetState;
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
-use stringnet_math::{Quat, Vec3};
-
-/// The CSV header of `trajectory.csv`.
-pub const TRAJECTORY_HEADER: &str = "t,phase,role,id,x,y,z,vx,vy,vz,ux,uy,uz,qw,qx,qy,qz\n";
+use stringnet_math::Vec3;
 
 /// One interval of `net.json`: a team's attached net between two times.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -35,6 +34,20 @@ pub struct NetInterval {
     pub attackers: Vec<usize>,
 }
 
+/// What a finished run writes, with the trajectory still as numbers (`None` when it was not
+/// sampled): the CLI writes it as CSV or Parquet.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutputs {
+    /// `summary.json`.
+    pub summary_json: String,
+    /// The sampled trajectory (`None` when recording was off).
+    pub trajectory: Option<Trajectory>,
+    /// `net.json`.
+    pub net_json: String,
+    /// `events.json`.
+    pub events_json: String,
+}
+
 /// The files of a finished run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunFiles {
@@ -51,7 +64,7 @@ pub struct RunFiles {
 /// Records a run step by step (serialisable, so that a checkpoint carries what it has recorded).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Recorder {
-    trajectory: Option<String>,
+    trajectory: Option<Trajectory>,
     schedule: SampleSchedule,
     events: Vec<Event>,
     nets: Vec<NetInterval>,
@@ -61,10 +74,10 @@ pub struct Recorder {
 
 impl Recorder {
     /// A recorder for `mission` (call before the first step); `trajectory` off keeps only the
-    /// summary, the nets and the events (for benchmarks).
+    /// summary, the nets and the events, and never samples the agents.
     pub fn new(mission: &Mission, trajectory: bool) -> Recorder {
         let mut rec = Recorder {
-            trajectory: trajectory.then(|| String::from(TRAJECTORY_HEADER)),
+            trajectory: trajectory.then(Trajectory::default),
             schedule: SampleSchedule::new(&mission.scenario.config.time),
             events: Vec::new(),
             nets: mission
@@ -122,42 +135,71 @@ impl Recorder {
         }
     }
 
+    /// Whether the trajectory is sampled.
+    pub fn samples_trajectory(&self) -> bool {
+        self.trajectory.is_some()
+    }
+
+    /// Stops sampling and drops what was sampled (a resumed run that writes less than its
+    /// checkpoint recorded).
+    pub fn stop_sampling(&mut self) {
+        self.trajectory = None;
+    }
+
     fn sample(&mut self, mission: &Mission) {
-        let Some(csv) = self.trajectory.as_mut() else { return };
+        let Some(trajectory) = self.trajectory.as_mut() else { return };
         let w = &mission.world;
-        let phase = mission.phase_name().as_str();
-        let t = w.t_s;
+        let phase = mission.phase_name();
+        let t_s = w.t_s;
+        let agent = |role, id, position_m: Vec3, velocity_mps: Vec3, u: Vec3| TrajectoryRow {
+            t_s,
+            phase,
+            role,
+            id,
+            position_m: position_m.to_array(),
+            velocity_mps: velocity_mps.to_array(),
+            input_mps2: u.to_array(),
+            world_from_body: None,
+        };
+        let rows = &mut trajectory.rows;
+        rows.reserve(w.attackers.len() + w.defenders.len() + w.teams.len());
         for (id, (a, u)) in w.attackers.iter().zip(&w.attacker_inputs_mps2).enumerate() {
-            row(csv, t, phase, "attacker", id, a.position_m, a.velocity_mps, *u, None);
+            rows.push(agent(Role::Attacker, id, a.position_m, a.velocity_mps, *u));
         }
         for (id, (d, u)) in w.defenders.iter().zip(&w.defender_inputs_mps2).enumerate() {
-            row(csv, t, phase, "defender", id, d.position_m, d.velocity_mps, *u, None);
+            rows.push(agent(Role::Defender, id, d.position_m, d.velocity_mps, *u));
         }
         for team in &w.teams {
             let c = phases::centre(team);
-            row(
-                csv,
-                t,
-                phase,
-                "centre",
-                team.id.0,
-                c.position_m,
-                c.velocity_mps,
-                c.accel_cmd_mps2,
-                Some(c.world_from_body),
-            );
+            let q = c.world_from_body;
+            rows.push(TrajectoryRow {
+                world_from_body: Some([q.w, q.x, q.y, q.z]),
+                ..agent(Role::Centre, team.id.0, c.position_m, c.velocity_mps, c.accel_cmd_mps2)
+            });
+        }
+    }
+
+    /// The run's outputs, the trajectory as numbers. `wall_time_s` is the only value that
+    /// differs between identical runs.
+    pub fn finish_outputs(self, mission: &Mission, outcome: Outcome, wall_time_s: f64) -> RunOutputs {
+        let phase_times = PhaseTimes::first_of(mission.world.teams.iter().map(|t| &t.phase_times));
+        let summary = summary(mission, outcome, wall_time_s, &phase_times);
+        RunOutputs {
+            summary_json: to_json(&summary),
+            trajectory: self.trajectory,
+            net_json: to_json(&self.nets),
+            events_json: to_json(&self.events),
         }
     }
 
     /// The run's files. `wall_time_s` is the only value that differs between identical runs.
     pub fn finish(self, mission: &Mission, outcome: Outcome, wall_time_s: f64) -> RunFiles {
-        let phase_times = PhaseTimes::first_of(mission.world.teams.iter().map(|t| &t.phase_times));
-        let summary = summary(mission, outcome, wall_time_s, &phase_times);
+        let out = self.finish_outputs(mission, outcome, wall_time_s);
         RunFiles {
-            summary_json: to_json(&summary),
-            trajectory_csv: self.trajectory.unwrap_or_else(|| String::from(TRAJECTORY_HEADER)),
-            net_json: to_json(&self.nets),
-            events_json: to_json(&self.events),
+            summary_json: out.summary_json,
+            trajectory_csv: out.trajectory.map_or_else(|| String::from(TRAJECTORY_HEADER), |t| t.to_csv()),
+            net_json: out.net_json,
+            events_json: out.events_json,
         }
     }
 }
@@ -167,30 +209,6 @@ fn to_json<T: Serialize>(value: &T) -> String {
     let mut s = serde_json::to_string_pretty(value).unwrap_or_else(|_| String::from("{}"));
     s.push('\n');
     s
-}
-
-#[allow(clippy::too_many_arguments)]
-fn row(
-    csv: &mut String,
-    t: f64,
-    phase: &str,
-    role: &str,
-    id: usize,
-    r: Vec3,
-    v: Vec3,
-    u: Vec3,
-    q: Option<Quat>,
-) {
-    // Writing into a String cannot fail.
-    let _ = write!(
-        csv,
-        "{t:.2},{phase},{role},{id},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
-        r.x, r.y, r.z, v.x, v.y, v.z, u.x, u.y, u.z
-    );
-    let _ = match q {
-        Some(q) => writeln!(csv, ",{:.6},{:.6},{:.6},{:.6}", q.w, q.x, q.y, q.z),
-        None => writeln!(csv, ",,,,"),
-    };
 }
 
 /// `summary.json`.

@@ -1,12 +1,15 @@
-//! `stringnet run [SCENARIO] [--out DIR] [--seed S] [--checkpoint-at T]`: simulate a herding
-//! scenario through the four phases and write `summary.json`, `trajectory.csv`, `net.json`,
-//! `events.json`, `snapshots.png` and, with `--checkpoint-at`, `checkpoint.json` (see
-//! `docs/paper_map.md`, "What a run writes"). All files are staged and moved into place together.
+//! `stringnet run [SCENARIO] [--out DIR] [--seed S] [--checkpoint-at T] [--record LEVEL]
+//! [--trajectory-format FORMAT]`: simulate a herding scenario through the four phases and write
+//! `summary.json`, `trajectory.csv` (or `trajectory.parquet`), `net.json`, `events.json`,
+//! `snapshots.png`, `replay.html` (less with `--record summary|none`) and, with
+//! `--checkpoint-at`, `checkpoint.json` (see `docs/paper_map.md`, "What a run writes" and
+//! "Outputs and performance (issue 14)"). All files are staged and moved into place together.
 
 use crate::InputError;
 use crate::figures::snapshots::SnapshotCollector;
 use crate::output::{Staged, print_stdout};
-use anyhow::{Context, Result};
+use crate::run_writer::{FinishedRun, OutputOptions, RecordLevel, TrajectoryFormat, write_run_files};
+use anyhow::Result;
 use std::path::PathBuf;
 use std::time::Instant;
 use stringnet_sim::checkpoint::Checkpoint;
@@ -32,6 +35,13 @@ pub struct Args {
     /// (continue it with `stringnet resume`).
     #[arg(long, value_name = "T_S")]
     pub checkpoint_at: Option<f64>,
+    /// How much to write: `none` (summary.json), `summary` (also events.json, net.json) or
+    /// `full` (also the trajectory, snapshots.png, replay.html).
+    #[arg(long, value_enum, default_value_t = RecordLevel::Full)]
+    pub record: RecordLevel,
+    /// The trajectory's format: `csv` (trajectory.csv) or `parquet` (trajectory.parquet).
+    #[arg(long, value_enum, default_value_t = TrajectoryFormat::Csv)]
+    pub trajectory_format: TrajectoryFormat,
 }
 
 /// Loads the scenario named by `args` and applies the seed override.
@@ -61,8 +71,19 @@ pub struct RunCheckpoint {
     pub mission: Checkpoint,
     /// The recorder of `summary.json`, `trajectory.csv`, `net.json`, `events.json`.
     pub recorder: Recorder,
-    /// The collector of `snapshots.png`.
-    pub snapshots: SnapshotCollector,
+    /// The collector of `snapshots.png` (absent when the run does not write it).
+    #[serde(default)]
+    pub snapshots: Option<SnapshotCollector>,
+    /// How much the run records (a resumed run can write this or less).
+    #[serde(default = "full")]
+    pub record: RecordLevel,
+    /// The run's trajectory format (a resumed run's default).
+    #[serde(default)]
+    pub trajectory_format: TrajectoryFormat,
+}
+
+fn full() -> RecordLevel {
+    RecordLevel::Full
 }
 
 /// Runs the scenario and writes its outputs.
@@ -79,27 +100,31 @@ pub fn run(args: &Args) -> Result<()> {
     let started = Instant::now();
     let mission =
         Mission::new(scenario).map_err(|e| InputError(format!("scenario cannot be set up: {e}")))?;
-    let recorder = Recorder::new(&mission, true);
-    let snapshots = SnapshotCollector::new(&mission);
-    finish_run(mission, recorder, snapshots, args.checkpoint_at, &out, started)
+    let options = OutputOptions { record: args.record, trajectory_format: args.trajectory_format };
+    let recorder = options.recorder(&mission);
+    let snapshots = options.snapshots(&mission);
+    finish_run(mission, recorder, snapshots, args.checkpoint_at, &out, started, options)
 }
 
 /// Runs `mission` to its end with its observers, takes the checkpoint at `checkpoint_at_s` (the
-/// first step at or after it), and writes every file into `out` at once.
+/// first step at or after it), and writes the files `options` asks for into `out` at once.
 pub fn finish_run(
     mut mission: Mission,
     mut recorder: Recorder,
-    mut snapshots: SnapshotCollector,
+    mut snapshots: Option<SnapshotCollector>,
     checkpoint_at_s: Option<f64>,
     out: &std::path::Path,
     started: Instant,
+    options: OutputOptions,
 ) -> Result<()> {
     let half_step_s = 0.5 * mission.scenario.config.time.dt_s;
     let mut checkpoint: Option<String> = None;
     let progress = crate::progress::Progress::bar(mission.scenario.config.time.t_max_s as u64, "simulated s");
     let outcome = mission.run(|m, report| {
         recorder.observe(m, report);
-        snapshots.observe(m, report);
+        if let Some(snapshots) = snapshots.as_mut() {
+            snapshots.observe(m, report);
+        }
         progress.set_position(m.world.t_s as u64);
         if let Some(t) = checkpoint_at_s
             && checkpoint.is_none()
@@ -110,26 +135,22 @@ pub fn finish_run(
                 mission: m.checkpoint(),
                 recorder: recorder.clone(),
                 snapshots: snapshots.clone(),
+                record: options.record,
+                trajectory_format: options.trajectory_format,
             };
             checkpoint = Some(serde_json::to_string(&state).unwrap_or_default());
         }
     });
     progress.finish();
     let wall_time_s = started.elapsed().as_secs_f64();
-    let files = recorder.finish(&mission, outcome, wall_time_s);
-
     let mut staged = Staged::new(out)?;
-    staged.write("summary.json", files.summary_json.as_bytes())?;
-    staged.write("trajectory.csv", files.trajectory_csv.as_bytes())?;
-    staged.write("net.json", files.net_json.as_bytes())?;
-    staged.write("events.json", files.events_json.as_bytes())?;
     if let Some(text) = &checkpoint {
         anyhow::ensure!(!text.is_empty(), "the checkpoint could not be serialised");
         staged.write("checkpoint.json", text.as_bytes())?;
     }
-    let png = staged.path("snapshots.png");
-    snapshots.render(&mission, &png).context("drawing snapshots.png")?;
-    crate::replay::write_beside(&staged.path("replay.html"))?;
+    let run =
+        FinishedRun { mission: &mission, outcome, wall_time_s, recorder, snapshots: snapshots.as_ref() };
+    write_run_files(&mut staged, run, options)?;
     let dir = staged.commit()?;
 
     print_stdout(&result_line(&mission, outcome, wall_time_s))?;

@@ -1,5 +1,5 @@
 //! `replay.html`: one self-contained page that replays a run in 3D from its folder's files
-//! (`summary.json`, `trajectory.csv`, `net.json`, `events.json`). The page embeds the vendored
+//! (`summary.json`, `trajectory.csv` or `trajectory.parquet`, `net.json`, `events.json`). The page embeds the vendored
 //! three.js bundle and the run's data, loads nothing, and opens from `file://` offline
 //! (`docs/paper_map.md`, "Replay, figures, progress").
 //!
@@ -22,10 +22,16 @@ pub fn build_page(dir: &Path) -> Result<String> {
     page::render_page(&run_files::read_run(dir)?)
 }
 
-/// Writes `page_path` from the run files beside it (how `stringnet run` adds its page to the
-/// staged folder). The files are this program's own, so any failure is internal (exit status 1).
-pub fn write_beside(page_path: &Path) -> Result<()> {
-    let dir = page_path.parent().unwrap_or(Path::new("."));
-    let page = build_page(dir).map_err(|e| anyhow::anyhow!("building replay.html: {e:#}"))?;
-    std::fs::write(page_path, page).map_err(|e| anyhow::anyhow!("writing {}: {e}", page_path.display()))
+/// The replay page of a finished run from its outputs in memory (how `stringnet run` adds its
+/// page without reading its own files back). The outputs are this program's own, so any failure
+/// is internal (exit status 1).
+pub fn page_from_outputs(
+    summary_json: &str,
+    net_json: &str,
+    events_json: &str,
+    rows: &[stringnet_sim::trajectory::TrajectoryRow],
+) -> Result<String> {
+    run_files::from_outputs(summary_json, net_json, events_json, rows)
+        .and_then(|data| page::render_page(&data))
+        .map_err(|e| anyhow::anyhow!("building replay.html: {e:#}"))
 }

@@ -9,6 +9,8 @@ use anyhow::Result;
 use serde::Serialize;
 use serde_json::Value;
 use std::path::Path;
+use stringnet_sim::fixed_decimal::quantise;
+use stringnet_sim::trajectory::{STATE_PLACES, TIME_PLACES, TrajectoryRow};
 
 /// Display positions are rounded to this resolution [m] (the data files keep full precision).
 pub const DISPLAY_RESOLUTION_M: f64 = 0.1;
@@ -120,16 +122,59 @@ fn read_json(dir: &Path, name: &str) -> Result<Value> {
     Ok(serde_json::from_str(&text).map_err(|e| InputError(format!("{}: not JSON: {e}", path.display())))?)
 }
 
-/// Reads the run folder `dir` into the page's data.
+/// Where the page's positions come from: `trajectory.csv`'s text, or the rows themselves (a run's
+/// in-memory trajectory, or `trajectory.parquet` read back), read at the CSV's precision.
+pub enum TrajectorySource<'a> {
+    /// The text of `trajectory.csv`.
+    Csv(&'a str),
+    /// The rows, rounded as `trajectory.csv` writes them.
+    Rows(&'a [TrajectoryRow]),
+}
+
+/// Reads the run folder `dir` into the page's data (its trajectory from `trajectory.csv`, else
+/// from `trajectory.parquet`).
 pub fn read_run(dir: &Path) -> Result<ReplayData> {
     let summary = read_json(dir, "summary.json")?;
     let net = read_json(dir, "net.json")?;
     let events = read_json(dir, "events.json")?;
     let csv_path = dir.join("trajectory.csv");
+    let parquet_path = dir.join(crate::trajectory_parquet::FILE_NAME);
+    if !csv_path.exists() && parquet_path.exists() {
+        let rows = crate::trajectory_parquet::read_parquet(&parquet_path)?;
+        return assemble(&summary, &net, &events, TrajectorySource::Rows(&rows));
+    }
     let csv = std::fs::read_to_string(&csv_path)
         .map_err(|e| InputError(format!("{}: cannot read: {e}", csv_path.display())))?;
+    assemble(&summary, &net, &events, TrajectorySource::Csv(&csv))
+}
 
-    let s = Field::root("summary.json", &summary);
+/// The page's data from a finished run's outputs in memory (what `stringnet run` writes), without
+/// reading them back from disk.
+pub fn from_outputs(
+    summary_json: &str,
+    net_json: &str,
+    events_json: &str,
+    rows: &[TrajectoryRow],
+) -> Result<ReplayData> {
+    let parse = |name: &str, text: &str| -> Result<Value> {
+        Ok(serde_json::from_str(text).map_err(|e| InputError(format!("{name}: not JSON: {e}")))?)
+    };
+    assemble(
+        &parse("summary.json", summary_json)?,
+        &parse("net.json", net_json)?,
+        &parse("events.json", events_json)?,
+        TrajectorySource::Rows(rows),
+    )
+}
+
+/// The page's data from the parsed JSON files and the trajectory.
+fn assemble(
+    summary: &Value,
+    net: &Value,
+    events: &Value,
+    trajectory: TrajectorySource<'_>,
+) -> Result<ReplayData> {
+    let s = Field::root("summary.json", summary);
     let name = required(&s, "scenario_name", |f| f.str().map(str::to_owned))?;
     let outcome = required(&s, "outcome", |f| f.str().map(str::to_owned))?;
     let seed = required(&s, "seed", |f| f.usize())? as u64;
@@ -145,10 +190,20 @@ pub fn read_run(dir: &Path) -> Result<ReplayData> {
         Ok((required(sc, "protected_area", sphere)?, required(sc, "safe_area", sphere)?))
     })?;
 
-    let nets = each(&Field::root("net.json", &net), net_span)?;
+    let nets = each(&Field::root("net.json", net), net_span)?;
     let defender_team = defender_teams(&s, &nets, n_defenders)?;
-    let trajectory = parse_trajectory(&csv, n_attackers, n_defenders, &defender_team)?;
-    let marks = each(&Field::root("events.json", &events), mark)?;
+    let trajectory = match trajectory {
+        TrajectorySource::Csv(csv) => {
+            frames(csv_rows(csv)?.into_iter().map(Ok), n_attackers, n_defenders, &defender_team)
+        }
+        TrajectorySource::Rows(rows) => frames(
+            rows.iter().enumerate().map(|(i, r)| Ok(row_view(i + 2, r))),
+            n_attackers,
+            n_defenders,
+            &defender_team,
+        ),
+    }?;
+    let marks = each(&Field::root("events.json", events), mark)?;
     let recorded = optional(&s, "attackers", |f| each(f, fate))?;
     let fates_recorded = recorded.is_some();
     let fates =
@@ -275,37 +330,78 @@ struct Sample {
     phases: Vec<usize>,
 }
 
-/// Parses `trajectory.csv` (`t,phase,role,id,x,y,z,…`, one row per agent per sample) into
-/// display frames, keeping every k-th sample (and the last) so that the positions stay within
-/// [`MAX_DISPLAY_NUMBERS`].
-fn parse_trajectory(
-    csv: &str,
-    n_attackers: usize,
-    n_defenders: usize,
-    defender_team: &[usize],
-) -> Result<Trajectory, InputError> {
-    let bad = |line: usize, what: &str| InputError(format!("trajectory.csv: line {line}: {what}"));
+/// One trajectory row as the page reads it (the values `trajectory.csv` holds).
+#[derive(Debug)]
+struct RowView<'a> {
+    /// The row's line in `trajectory.csv` (1 is the header).
+    line: usize,
+    t_s: f64,
+    phase: &'a str,
+    role: &'a str,
+    id: usize,
+    xyz_m: [f64; 3],
+}
+
+fn bad(line: usize, what: &str) -> InputError {
+    InputError(format!("trajectory.csv: line {line}: {what}"))
+}
+
+/// A row kept in memory, rounded as `trajectory.csv` writes it.
+fn row_view(line: usize, r: &TrajectoryRow) -> RowView<'static> {
+    RowView {
+        line,
+        t_s: quantise::<TIME_PLACES>(r.t_s),
+        phase: r.phase.as_str(),
+        role: r.role.as_str(),
+        id: r.id,
+        xyz_m: r.position_m.map(quantise::<STATE_PLACES>),
+    }
+}
+
+/// The rows of `trajectory.csv` (`t,phase,role,id,x,y,z,…`).
+fn csv_rows(csv: &str) -> Result<Vec<RowView<'_>>, InputError> {
     let mut lines = csv.lines().enumerate();
     match lines.next() {
         Some((_, header)) if header.starts_with("t,phase,role,id,x,y,z") => {}
         _ => return Err(bad(1, "expected the header t,phase,role,id,x,y,z,…")),
     }
+    lines
+        .map(|(i, line)| {
+            let n = i + 1;
+            let cols: Vec<&str> = line.split(',').collect();
+            let [t, phase, role, id, x, y, z, ..] = cols[..] else {
+                return Err(bad(n, "expected at least 7 columns"));
+            };
+            let t_s = t.parse().map_err(|_| bad(n, "t: expected a number"))?;
+            let id: usize = id.parse().map_err(|_| bad(n, "id: expected a non-negative integer"))?;
+            let mut xyz_m = [0.0; 3];
+            for (out, (name, text)) in xyz_m.iter_mut().zip([("x", x), ("y", y), ("z", z)]) {
+                *out = text.parse().map_err(|_| bad(n, &format!("{name}: expected a number")))?;
+            }
+            Ok(RowView { line: n, t_s, phase, role, id, xyz_m })
+        })
+        .collect()
+}
+
+/// Groups the trajectory's rows into display frames (rows of equal `t`), keeping every k-th
+/// sample (and the last) so that the positions stay within [`MAX_DISPLAY_NUMBERS`].
+fn frames<'a>(
+    rows: impl Iterator<Item = Result<RowView<'a>, InputError>>,
+    n_attackers: usize,
+    n_defenders: usize,
+    defender_team: &[usize],
+) -> Result<Trajectory, InputError> {
     let n_teams = defender_team.iter().max().map_or(1, |m| m + 1);
     let mut tr = Trajectory::default();
-    let mut frame_t = String::new();
+    let mut frame_t: Option<f64> = None;
     let mut att = vec![0i32; 3 * n_attackers];
     let mut def = vec![0i32; 3 * n_defenders];
     let mut phases = vec![0usize; n_teams];
     let mut frames: Vec<Sample> = Vec::new();
-    for (i, line) in lines {
-        let n = i + 1;
-        let cols: Vec<&str> = line.split(',').collect();
-        let [t, phase, role, id, x, y, z, ..] = cols[..] else {
-            return Err(bad(n, "expected at least 7 columns"));
-        };
-        if t != frame_t {
-            if !frame_t.is_empty() {
-                let t_s = frame_t.parse().map_err(|_| bad(n - 1, "t: expected a number"))?;
+    for row in rows {
+        let RowView { line: n, t_s, phase, role, id, xyz_m } = row?;
+        if frame_t != Some(t_s) {
+            if let Some(t_s) = frame_t {
                 frames.push(Sample {
                     t_s,
                     attackers_dm: att.clone(),
@@ -313,12 +409,10 @@ fn parse_trajectory(
                     phases: phases.clone(),
                 });
             }
-            frame_t = t.to_owned();
+            frame_t = Some(t_s);
         }
-        let id: usize = id.parse().map_err(|_| bad(n, "id: expected a non-negative integer"))?;
         let mut xyz = [0i32; 3];
-        for (out, (name, text)) in xyz.iter_mut().zip([("x", x), ("y", y), ("z", z)]) {
-            let v: f64 = text.parse().map_err(|_| bad(n, &format!("{name}: expected a number")))?;
+        for (out, (name, v)) in xyz.iter_mut().zip(["x", "y", "z"].into_iter().zip(xyz_m)) {
             if !v.is_finite() || v.abs() > 1e8 {
                 return Err(bad(n, &format!("{name}: {v} is not a finite position")));
             }
@@ -344,8 +438,7 @@ fn parse_trajectory(
             };
         }
     }
-    if !frame_t.is_empty() {
-        let t_s = frame_t.parse().map_err(|_| bad(csv.lines().count(), "t: expected a number"))?;
+    if let Some(t_s) = frame_t {
         frames.push(Sample { t_s, attackers_dm: att, defenders_dm: def, phases });
     }
     if frames.is_empty() {
@@ -391,6 +484,15 @@ fn fates_from_final_positions(tr: &Trajectory, p: &Sphere, s: &Sphere, n_attacke
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn parse_trajectory(
+        csv: &str,
+        n_a: usize,
+        n_d: usize,
+        teams: &[usize],
+    ) -> Result<Trajectory, InputError> {
+        frames(csv_rows(csv)?.into_iter().map(Ok), n_a, n_d, teams)
+    }
 
     const CSV: &str = "t,phase,role,id,x,y,z,vx,vy,vz,ux,uy,uz,qw,qx,qy,qz\n\
         0,gathering,attacker,0,1,2,3,0,0,0,0,0,0,,,,\n\

@@ -4,12 +4,12 @@
 
 use crate::InputError;
 use crate::output::{Staged, write_atomic};
+use crate::run_writer::{FinishedRun, OutputOptions, write_run_files};
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Instant;
 use stringnet_sim::mission::Mission;
-use stringnet_sim::recorder::Recorder;
 use stringnet_sim::scenario::ScenarioConfig;
 use stringnet_sim::sweep::episode::{EpisodeOutcome, episode_scenario};
 use stringnet_sim::sweep::table::{HEADER, column, fnv1a64, split_csv};
@@ -156,7 +156,8 @@ pub fn finish_table(dir: &Path, rows: &[&str]) -> Result<Summary> {
 }
 
 /// Reruns the `keep` worst episodes (worst outcome first, then the closest approach to `P`) with
-/// full outputs into `DIR/worst/episode-NNNNNN/`: the run's files and its `scenario.toml`.
+/// full outputs into `DIR/worst/episode-NNNNNN/`: every file `stringnet run` writes (the same
+/// writer, replay included) and its `scenario.toml`.
 pub fn keep_worst(
     dir: &Path,
     base: &ScenarioConfig,
@@ -185,15 +186,21 @@ pub fn keep_worst(
         let started = Instant::now();
         let mut mission = Mission::new(scenario)
             .map_err(|e| anyhow::anyhow!("episode {episode}: cannot be set up: {e}"))?;
-        let mut recorder = Recorder::new(&mission, true);
-        let outcome = mission.run(|m, report| recorder.observe(m, report));
-        let files = recorder.finish(&mission, outcome, started.elapsed().as_secs_f64());
+        let options = OutputOptions::FULL_CSV;
+        let mut recorder = options.recorder(&mission);
+        let mut snapshots = options.snapshots(&mission);
+        let outcome = mission.run(|m, report| {
+            recorder.observe(m, report);
+            if let Some(s) = snapshots.as_mut() {
+                s.observe(m, report);
+            }
+        });
+        let wall_time_s = started.elapsed().as_secs_f64();
         let mut staged = Staged::new(&dir.join("worst").join(format!("episode-{episode:06}")))?;
         staged.write("scenario.toml", toml_text.as_bytes())?;
-        staged.write("summary.json", files.summary_json.as_bytes())?;
-        staged.write("trajectory.csv", files.trajectory_csv.as_bytes())?;
-        staged.write("net.json", files.net_json.as_bytes())?;
-        staged.write("events.json", files.events_json.as_bytes())?;
+        let run =
+            FinishedRun { mission: &mission, outcome, wall_time_s, recorder, snapshots: snapshots.as_ref() };
+        write_run_files(&mut staged, run, options)?;
         staged.commit()?;
     }
     Ok(())
