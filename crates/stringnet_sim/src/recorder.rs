@@ -135,11 +135,6 @@ impl Recorder {
         }
     }
 
-    /// Whether the trajectory is sampled.
-    pub fn samples_trajectory(&self) -> bool {
-        self.trajectory.is_some()
-    }
-
     /// Stops sampling and drops what was sampled (a resumed run that writes less than its
     /// checkpoint recorded).
     pub fn stop_sampling(&mut self) {

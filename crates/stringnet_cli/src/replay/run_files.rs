@@ -124,7 +124,7 @@ fn read_json(dir: &Path, name: &str) -> Result<Value> {
 
 /// Where the page's positions come from: `trajectory.csv`'s text, or the rows themselves (a run's
 /// in-memory trajectory, or `trajectory.parquet` read back), read at the CSV's precision.
-pub enum TrajectorySource<'a> {
+enum TrajectorySource<'a> {
     /// The text of `trajectory.csv`.
     Csv(&'a str),
     /// The rows, rounded as `trajectory.csv` writes them.
