@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 import pyarrow as pa
+import pyarrow.csv as pacsv
 import pyarrow.parquet as pq
 import pytest
 
@@ -50,7 +51,8 @@ def test_pyarrow_reads_the_typed_columns(runs):
 
 def test_pandas_reads_the_csv_table(runs):
     frame = pd.read_parquet(runs / "parquet" / "trajectory.parquet")
-    csv = pd.read_csv(runs / "csv" / "trajectory.csv", float_precision="round_trip")
+    # Arrow's CSV reader parses floats exactly (correctly rounded); empty attitudes are nulls.
+    csv = pacsv.read_csv(runs / "csv" / "trajectory.csv").to_pandas()
     assert len(frame) == len(csv) > 1000
     assert list(frame.columns) == list(csv.columns)
     for c in ("phase", "role"):
