@@ -32,6 +32,7 @@
 
 use crate::Vec3;
 use crate::param::{ParamError, non_negative, positive};
+use crate::spatial_grid::SpatialGrid;
 
 /// Coefficients `[A0, A1, A2, A3]` of the blending cubic on `[inner_m, outer_m]` (design §B2.1).
 ///
@@ -397,6 +398,71 @@ pub fn avoidance_accel_against_all(
         .fold(Vec3::ZERO, |acc, (_, (&r_j, &v_j))| acc + avoidance_accel(r_i, v_i, r_j, v_j, params))
 }
 
+/// Every agent's defender–defender term at once: `out_mps2[i]` =
+/// [`avoidance_accel_against_all`]`(i, …)` to the last bit, for every `i` (`out_mps2` is resized
+/// to the agent count). Each pair within the blending range is evaluated once: `u_p(j, i)` is
+/// `−u_p(i, j)` exactly (every operation is odd in `r_i − r_j` and `v_i − v_j`, up to the sign
+/// of zeros, which a sum starting at `+0` cannot see), and agent `i` accumulates its terms in
+/// ascending `j`, the brute-force order (`docs/performance.md`). Above `brute_force_max` agents
+/// the pairs come from `grid` (rebuilt here with cells of `blend_outer_m`; `neighbours` is its
+/// reusable id list); at or below it, from the double loop. Agents at non-finite positions get
+/// no grid neighbours (the brute-force loop would give them NaN terms).
+///
+/// ```
+/// use stringnet_math::{Vec3, avoidance::{AvoidanceParams, avoidance_accel_against_all, avoidance_accels_pairwise}};
+/// use stringnet_math::spatial_grid::SpatialGrid;
+/// let p = AvoidanceParams::defender_default();
+/// let pos = [Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0), Vec3::new(-4.0, 1.0, 0.0)];
+/// let vel = [Vec3::X, Vec3::ZERO, Vec3::Y];
+/// let (mut grid, mut ids, mut out) = (SpatialGrid::default(), Vec::new(), Vec::new());
+/// avoidance_accels_pairwise(&pos, &vel, &p, 0, &mut grid, &mut ids, &mut out);
+/// for i in 0..3 {
+///     assert_eq!(out[i], avoidance_accel_against_all(i, &pos, &vel, &p));
+/// }
+/// ```
+pub fn avoidance_accels_pairwise(
+    positions_m: &[Vec3],
+    velocities_mps: &[Vec3],
+    params: &AvoidanceParams,
+    brute_force_max: usize,
+    grid: &mut SpatialGrid,
+    neighbours: &mut Vec<usize>,
+    out_mps2: &mut Vec<Vec3>,
+) {
+    let n = positions_m.len().min(velocities_mps.len());
+    out_mps2.clear();
+    out_mps2.resize(positions_m.len(), Vec3::ZERO);
+    let outer_sq = params.blend_outer_m * params.blend_outer_m;
+    if n <= brute_force_max {
+        for i in 0..n {
+            let (ri, vi) = (positions_m[i], velocities_mps[i]);
+            let (head, tail) = out_mps2.split_at_mut(i + 1);
+            let mut acc = head[i];
+            for ((rj, vj), out_j) in positions_m[i + 1..n].iter().zip(&velocities_mps[i + 1..n]).zip(tail) {
+                // The cull of `avoidance_accel` first: most pairs are beyond the blending range.
+                let d2 = ri.distance_squared(*rj);
+                if d2 < outer_sq && d2 > 0.0 {
+                    let u = avoidance_accel(ri, vi, *rj, *vj, params);
+                    acc += u;
+                    *out_j -= u;
+                }
+            }
+            head[i] = acc;
+        }
+        return;
+    }
+    grid.rebuild(&positions_m[..n], params.blend_outer_m);
+    for i in 0..n {
+        grid.neighbours_within(positions_m[i], params.blend_outer_m, neighbours);
+        for &j in neighbours.iter().filter(|&&j| j > i) {
+            let u =
+                avoidance_accel(positions_m[i], velocities_mps[i], positions_m[j], velocities_mps[j], params);
+            out_mps2[i] += u;
+            out_mps2[j] -= u;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -457,6 +523,28 @@ mod tests {
     }
 
     proptest! {
+        /// Claim: the pairwise evaluation (double loop and grid) equals the per-agent brute-force
+        /// sum bit for bit, with clusters inside the blending range and coincident agents.
+        #[test]
+        fn pairwise_avoidance_equals_per_agent_sums_bitwise(
+            spread in prop::collection::vec((-60.0..60.0f64, -60.0..60.0f64, -20.0..20.0f64), 1..60),
+            cluster in prop::collection::vec((-5.0..5.0f64, -5.0..5.0f64, -5.0..5.0f64), 0..20),
+            speeds in prop::collection::vec((-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64), 80),
+        ) {
+            let mut pos: Vec<Vec3> = spread.iter().chain(&cluster).map(|&(x, y, z)| Vec3::new(x, y, z)).collect();
+            pos.push(pos[0]);
+            let vel: Vec<Vec3> = pos.iter().zip(&speeds).map(|(_, &(x, y, z))| Vec3::new(x, y, z)).collect();
+            let p = AvoidanceParams::defender_default();
+            let (mut grid, mut ids, mut out) = (SpatialGrid::default(), Vec::new(), Vec::new());
+            for brute_force_max in [0, usize::MAX] {
+                avoidance_accels_pairwise(&pos, &vel, &p, brute_force_max, &mut grid, &mut ids, &mut out);
+                for (i, u) in out.iter().enumerate() {
+                    let brute = avoidance_accel_against_all(i, &pos, &vel, &p);
+                    prop_assert_eq!(u.to_array().map(f64::to_bits), brute.to_array().map(f64::to_bits), "agent {}", i);
+                }
+            }
+        }
+
         /// Digest §2.2: within the blending range the defender term is purely repulsive, and the
         /// pair's terms are equal and opposite (Newton's third law for symmetric parameters).
         #[test]

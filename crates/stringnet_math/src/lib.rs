@@ -21,6 +21,7 @@ pub mod min_defenders;
 #[cfg(feature = "miqp")]
 pub mod miqp;
 pub mod param;
+pub mod spatial_grid;
 #[cfg(test)]
 mod test_support;
 pub mod thomson;

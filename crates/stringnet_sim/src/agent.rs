@@ -43,6 +43,39 @@ impl AgentState {
     }
 }
 
+/// The performance anchor (`docs/performance.md`): `agents` damped double integrators (eq. 1)
+/// under a saturated PD law toward fixed goals, `u = −k_p (r − g) − k_d v + C_D |v| v`
+/// (`k_p = 1 1/s²`, `k_d = 2 1/s`), each advanced `steps` times by [`AgentState::step`] (RK4,
+/// input held, saturated at `ū`). `goals_m` pairs with `agents` (extra entries of either are
+/// ignored). This is the bare loop a mission step is compared with per agent-step.
+///
+/// ```
+/// use stringnet_math::{Vec3, dynamics::{AgentLimits, TimeStep}};
+/// use stringnet_sim::agent::{AgentState, bare_pd_loop};
+/// let limits = AgentLimits::new(21.0, 0.2).unwrap();
+/// let mut agents = [AgentState::at_rest(Vec3::new(50.0, 0.0, 0.0))];
+/// bare_pd_loop(&mut agents, &[Vec3::ZERO], &limits, TimeStep::new(0.01).unwrap(), 3000);
+/// assert!(agents[0].position_m.length() < 1e-3);
+/// ```
+pub fn bare_pd_loop(
+    agents: &mut [AgentState],
+    goals_m: &[Vec3],
+    limits: &AgentLimits,
+    dt: TimeStep,
+    steps: usize,
+) {
+    const POSITION_GAIN_PER_S2: f64 = 1.0;
+    const VELOCITY_GAIN_PER_S: f64 = 2.0;
+    let cd = limits.drag_coeff();
+    for _ in 0..steps {
+        for (a, g) in agents.iter_mut().zip(goals_m) {
+            let u = -POSITION_GAIN_PER_S2 * (a.position_m - *g) - VELOCITY_GAIN_PER_S * a.velocity_mps
+                + cd * a.velocity_mps.length() * a.velocity_mps;
+            a.step(u, limits, dt);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,6 +8,7 @@ pub mod derived;
 pub mod mission;
 pub mod net_contact;
 pub mod outcome;
+pub mod pairwise;
 pub mod perception;
 pub mod phases;
 pub mod recorder;

@@ -10,6 +10,7 @@ use crate::agent::AgentState;
 use crate::attackers::{AttackerPolicy, AttackerView};
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
+use crate::pairwise::PairwiseScratch;
 use crate::perception::{Perception, SensedAttacker, SensingZone, SwarmEstimate, swarm_estimate};
 use crate::phases::stall::StallMonitor;
 use crate::phases::{self, Gathering, Phase, PhaseContext, PhaseName, SlotScratch};
@@ -18,7 +19,6 @@ use crate::team::{PhaseTimes, Team, TeamId};
 use crate::tracking::Reference;
 use crate::world::{AttachedNet, Metrics, NetState, World};
 use stringnet_math::Vec3;
-use stringnet_math::avoidance::avoidance_accel_against_all;
 use stringnet_math::formation::FormationError;
 use stringnet_math::gathering::GatheringError;
 use stringnet_math::mesh::NetTopology;
@@ -150,6 +150,7 @@ struct Scratch {
     sensed: Vec<SensedAttacker>,
     contacts: Vec<ContactEvent>,
     net_faces: Vec<[usize; 3]>,
+    pairwise: PairwiseScratch,
 }
 
 /// A mission in progress: the scenario, the world and the pipeline.
@@ -436,8 +437,16 @@ impl Mission {
         velocities.clear();
         positions.extend(self.world.defenders.iter().map(|d| d.position_m));
         velocities.extend(self.world.defenders.iter().map(|d| d.velocity_mps));
-        for (j, (d, r)) in self.world.defenders.iter().zip(&self.scratch.references).enumerate() {
-            let avoid = avoidance_accel_against_all(j, positions, velocities, &self.derived.avoidance);
+        // Every pair once, summed per defender in id order: equal to the per-defender sum bit for bit.
+        let avoidance = self.scratch.pairwise.avoidance(positions, velocities, &self.derived.avoidance);
+        for (j, ((d, r), avoid)) in self
+            .world
+            .defenders
+            .iter()
+            .zip(&self.scratch.references)
+            .zip(avoidance.iter().copied())
+            .enumerate()
+        {
             self.world.defender_inputs_mps2[j] = if self.scratch.uses_enclosing_pd[j] {
                 self.derived.enclosing_pd.command(d.position_m, d.velocity_mps, r, avoid)
             } else {
@@ -596,15 +605,15 @@ impl Mission {
         for u in &self.world.defender_inputs_mps2 {
             m.max_defender_input_mps2 = m.max_defender_input_mps2.max(u.length());
         }
-        let d = &self.world.defenders;
-        let mut closest_sq = m.min_defender_separation_m * m.min_defender_separation_m;
-        for (j, a) in d.iter().enumerate() {
+        for a in &self.world.defenders {
             m.max_defender_speed_mps = m.max_defender_speed_mps.max(a.velocity_mps.length());
-            for b in &d[j + 1..] {
-                closest_sq = closest_sq.min(a.position_m.distance_squared(b.position_m));
-            }
         }
-        m.min_defender_separation_m = closest_sq.sqrt();
+        // The closest pair so far bounds the search (the grid's radius above the brute-force size).
+        let positions = &mut self.scratch.defender_positions;
+        positions.clear();
+        positions.extend(self.world.defenders.iter().map(|d| d.position_m));
+        let bound_sq = m.min_defender_separation_m * m.min_defender_separation_m;
+        m.min_defender_separation_m = self.scratch.pairwise.closest_pair_sq(positions, bound_sq).sqrt();
     }
 
     /// Runs to the end, calling `observe` after every step; returns the outcome.

@@ -126,6 +126,7 @@ pub struct NetContactResolver {
     face_boxes: Vec<Option<(Vec3, Vec3)>>,
     spheres: Vec<(Vec3, f64)>,
     grid: SphereGrid,
+    path_boxes: Vec<(Vec3, Vec3)>,
     steps_since_contact: Vec<u32>,
 }
 
@@ -138,6 +139,7 @@ impl NetContactResolver {
             face_boxes: Vec::new(),
             spheres: Vec::new(),
             grid: SphereGrid::default(),
+            path_boxes: Vec::new(),
             steps_since_contact: Vec::new(),
         }
     }
@@ -172,7 +174,9 @@ impl NetContactResolver {
                 .take(n_att)
                 .any(|(p0, p1)| near(sphere, *p0, *p1))
         });
-        if !any_near {
+        if !any_near
+            || !self.some_face_box_meets_a_path(net, &attackers_before_m[..n_att], &positions_m[..n_att])
+        {
             for s in &mut self.steps_since_contact {
                 *s = s.saturating_add(1);
             }
@@ -186,6 +190,29 @@ impl NetContactResolver {
             *s = if summary.contacts > hits_before { 0 } else { s.saturating_add(1) };
         }
         summary
+    }
+
+    /// Whether some face's box over the step meets some attacker path's box, both grown by the
+    /// skin and a round-off margin (relative 1e-6 of the face's box, far above the crossing test's
+    /// barycentric tolerance of 1e-9, plus 1e-9 of the coordinates). A first-pass crossing lies in
+    /// both boxes, so when none meet there is no contact this step: the exact fast path of an
+    /// attacker inside a closed net away from its faces (`docs/performance.md`).
+    fn some_face_box_meets_a_path(&mut self, net: &NetStep<'_>, before_m: &[Vec3], after_m: &[Vec3]) -> bool {
+        if before_m.iter().chain(after_m).any(|p| !p.is_finite()) {
+            return true; // the full path decides (glam's `min`/`max` would drop a NaN)
+        }
+        self.path_boxes.clear();
+        self.path_boxes.extend(before_m.iter().zip(after_m).map(|(p0, p1)| (p0.min(*p1), p0.max(*p1))));
+        let skin = self.params.skin_m;
+        net.faces.iter().any(|face| {
+            let Some(([a0, b0, c0], [a1, b1, c1])) = face_corners(net, *face) else { return false };
+            let lo = a0.min(b0).min(c0).min(a1.min(b1).min(c1));
+            let hi = a0.max(b0).max(c0).max(a1.max(b1).max(c1));
+            let margin =
+                skin + 1e-6 * (hi - lo).max_element() + 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
+            let (lo, hi) = (lo - Vec3::splat(margin), hi + Vec3::splat(margin));
+            self.path_boxes.iter().any(|(p_lo, p_hi)| !(p_lo.cmpgt(hi).any() || p_hi.cmplt(lo).any()))
+        })
     }
 
     /// Bounds over the step of the faces that some attacker path may cross within the step's

@@ -414,6 +414,39 @@ impl LeaderFollower {
         self.face_grid.rebuild(&self.face_spheres, (2.0 * max_radius).max(1.0));
     }
 
+    /// An upper bound [m] of the k-th smallest distance from `ri` to a face within `range`: the
+    /// largest exact distance to the k faces whose planes are nearest (`+∞` with fewer than k
+    /// candidates; for an attacker inside a closed convex net the nearest plane is the nearest
+    /// face's). Only prunes: a face farther than it is not among the k nearest,
+    /// so the net term is unchanged, but the scan then computes few closest points
+    /// (`docs/performance.md`).
+    fn k_nearest_upper_bound(&self, view: &AttackerView<'_>, ri: Vec3, range: f64) -> f64 {
+        let k = self.params.raw.net_faces_considered;
+        let mut seeds = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
+        self.face_grid.for_each_near(ri, range, |m| {
+            let fb = &self.face_bounds[m];
+            let d2 = (fb.normal.dot(ri) - fb.plane_offset).abs();
+            let mut slot = k;
+            while slot > 0 && seeds[slot - 1].0 > d2 {
+                if slot < k {
+                    seeds[slot] = seeds[slot - 1];
+                }
+                slot -= 1;
+            }
+            if slot < k {
+                seeds[slot] = (d2, m);
+            }
+        });
+        seeds[..k]
+            .iter()
+            .try_fold(0.0f64, |upper, &(_, m)| {
+                let face = view.net_faces[self.face_bounds.get(m)?.face];
+                let [a, b, c] = face_corners(view, face)?;
+                Some(upper.max(ri.distance(closest_point_on_triangle(ri, a, b, c).0)))
+            })
+            .unwrap_or(f64::INFINITY)
+    }
+
     /// Repulsion of attacker `i` from the nearest attached faces through their closest points.
     fn net_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
@@ -422,14 +455,20 @@ impl LeaderFollower {
         // The k nearest (distance, β position, β velocity), sorted by distance.
         let mut best = [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED];
         let mut count = 0;
+        let upper = self.k_nearest_upper_bound(view, ri, range);
         self.face_grid.for_each_near(ri, range, |m| {
             let fb = &self.face_bounds[m];
-            let face = view.net_faces[fb.face];
-            // Lower bounds of the distance to the face: its bounding sphere and its plane.
-            let bound = (ri.distance(fb.centre) - fb.radius).max((fb.normal.dot(ri) - fb.plane_offset).abs());
-            if bound >= range.min(best[k - 1].0) {
+            // The plane's lower bound first (no square root): beyond `upper` the face is beaten by k
+            // others (1e-9 relative and absolute slack for round-off), at or beyond the limit it fails.
+            let plane = (fb.normal.dot(ri) - fb.plane_offset).abs();
+            let limit = range.min(best[k - 1].0);
+            if plane > upper * (1.0 + 1e-9) + 1e-9
+                || plane >= limit
+                || ri.distance(fb.centre) - fb.radius >= limit
+            {
                 return;
             }
+            let face = view.net_faces[fb.face];
             let Some([a, b, c]) = face_corners(view, face) else { return };
             let (x, w) = closest_point_on_triangle(ri, a, b, c);
             let d = ri.distance(x);

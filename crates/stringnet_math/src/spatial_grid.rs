@@ -1,0 +1,275 @@
+//! A uniform hash grid for neighbour queries within a radius (`docs/performance.md`, "Spatial
+//! grid"): every pairwise term with a cut-off (defender–defender avoidance, the closest-pair
+//! metric) costs O(N · neighbours) instead of O(N²) at large team sizes.
+//!
+//! Points are binned by their cell `⌊x / cell_m⌋` (per axis); cells are hashed into a table of a
+//! power-of-two size ≥ 2 N, so the grid needs no bounding box and stays small however far apart
+//! the points are. Two cells may share a bucket: a query filters candidates on the exact squared
+//! distance, and visits each bucket once. Rebuilt per step; after the first rebuilds at a given
+//! point count it allocates nothing.
+//!
+//! Exactness: [`SpatialGrid::neighbours_within`] returns exactly the ids `j` with
+//! `|p_j − c|² < r²` (computed as `(p_j − c)·(p_j − c)`, the same expression as a brute-force
+//! loop), sorted ascending, so a sum over them in that order equals the brute-force sum to the
+//! last bit (terms beyond the cut-off being exactly zero). Cell ranges are taken over the ball
+//! grown by a relative 1e-9, so round-off in the squared distance cannot hide a neighbour in an
+//! unvisited cell. Non-finite points are never reported.
+
+use crate::Vec3;
+
+/// Queries touching more cells than this scan every point instead.
+const MAX_QUERY_CELLS: i64 = 64;
+
+/// A uniform hash grid over a point set (see the module docs).
+///
+/// ```
+/// use stringnet_math::{Vec3, spatial_grid::SpatialGrid};
+/// let points = [Vec3::ZERO, Vec3::new(100.0, 0.0, 0.0), Vec3::new(3.0, 0.0, 0.0)];
+/// let mut grid = SpatialGrid::default();
+/// grid.rebuild(&points, 5.0);
+/// let mut near = Vec::new();
+/// grid.neighbours_within(Vec3::new(1.0, 0.0, 0.0), 2.5, &mut near);
+/// assert_eq!(near, vec![0, 2]);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct SpatialGrid {
+    cell_m: f64,
+    mask: usize,
+    points: Vec<Vec3>,
+    /// `starts[b]..starts[b + 1]` indexes `items` for bucket `b`.
+    starts: Vec<u32>,
+    /// Point ids ordered by bucket (ascending id within a bucket).
+    items: Vec<u32>,
+    bucket_of: Vec<u32>,
+}
+
+impl SpatialGrid {
+    /// Rebuild over `points_m` with cells of `cell_m` (a non-finite or non-positive cell size is
+    /// replaced by 1 m; any size is correct, one near the query radius is fastest).
+    pub fn rebuild(&mut self, points_m: &[Vec3], cell_m: f64) {
+        self.cell_m = if cell_m.is_finite() && cell_m > 0.0 { cell_m } else { 1.0 };
+        let buckets = (2 * points_m.len()).next_power_of_two().max(2);
+        self.mask = buckets - 1;
+        self.points.clear();
+        self.points.extend_from_slice(points_m);
+        self.starts.clear();
+        self.starts.resize(buckets + 1, 0);
+        self.bucket_of.clear();
+        for p in points_m {
+            let b = if p.is_finite() { self.bucket(self.cell_of(*p)) } else { u32::MAX };
+            self.bucket_of.push(b);
+            if b != u32::MAX {
+                self.starts[b as usize + 1] += 1;
+            }
+        }
+        for k in 0..buckets {
+            self.starts[k + 1] += self.starts[k];
+        }
+        self.items.clear();
+        self.items.resize(self.starts[buckets] as usize, 0);
+        // Fill each bucket from its end backwards (ids descending), with `starts[b + 1]` as the
+        // cursor: afterwards it holds the bucket's first item, so the ids end up ascending.
+        for (i, b) in self.bucket_of.iter().enumerate().rev() {
+            if *b != u32::MAX {
+                let slot = &mut self.starts[*b as usize + 1];
+                *slot -= 1;
+                self.items[*slot as usize] = i as u32;
+            }
+        }
+        // Shift back: bucket b now spans starts[b + 1]..starts[b + 2]; move it to starts[b]..
+        self.starts.rotate_left(1);
+        self.starts[buckets] = self.items.len() as u32;
+    }
+
+    /// Number of points the grid was built over.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether the grid holds no point.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    fn cell_of(&self, p: Vec3) -> [i64; 3] {
+        let c = (p / self.cell_m).floor();
+        // `as` saturates: far-away cells only collide in the table (correct, slower).
+        [c.x as i64, c.y as i64, c.z as i64]
+    }
+
+    fn bucket(&self, [x, y, z]: [i64; 3]) -> u32 {
+        let h = (x.wrapping_mul(73_856_093) ^ y.wrapping_mul(19_349_663) ^ z.wrapping_mul(83_492_791)) as u64;
+        (h as usize & self.mask) as u32
+    }
+
+    /// Calls `visit(id, squared_distance)` for every point with `|p − centre|² < radius_m²`,
+    /// in no particular order, each once.
+    pub fn for_each_within(&self, centre_m: Vec3, radius_m: f64, mut visit: impl FnMut(usize, f64)) {
+        if !centre_m.is_finite() || radius_m.is_nan() || radius_m <= 0.0 {
+            return;
+        }
+        let r2 = radius_m * radius_m;
+        let mut check = |i: usize| {
+            let d2 = self.points[i].distance_squared(centre_m);
+            if d2 < r2 {
+                visit(i, d2);
+            }
+        };
+        let grown = radius_m * (1.0 + 1e-9) + 1e-300;
+        let (lo, hi) =
+            (self.cell_of(centre_m - Vec3::splat(grown)), self.cell_of(centre_m + Vec3::splat(grown)));
+        let span = |k: usize| hi[k].saturating_sub(lo[k]).saturating_add(1);
+        let cells = span(0).saturating_mul(span(1)).saturating_mul(span(2));
+        if cells > MAX_QUERY_CELLS || cells > self.points.len() as i64 {
+            (0..self.points.len()).filter(|&i| self.bucket_of[i] != u32::MAX).for_each(&mut check);
+            return;
+        }
+        let mut seen = [u32::MAX; MAX_QUERY_CELLS as usize];
+        let mut n_seen = 0;
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
+                    let b = self.bucket([x, y, z]);
+                    if seen[..n_seen].contains(&b) {
+                        continue;
+                    }
+                    seen[n_seen] = b;
+                    n_seen += 1;
+                    let (s, e) = (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize);
+                    for &i in &self.items[s..e] {
+                        check(i as usize);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The ids of the points with `|p − centre|² < radius_m²`, sorted ascending, into `out`
+    /// (cleared first).
+    pub fn neighbours_within(&self, centre_m: Vec3, radius_m: f64, out: &mut Vec<usize>) {
+        out.clear();
+        self.for_each_within(centre_m, radius_m, |i, _| out.push(i));
+        out.sort_unstable();
+    }
+}
+
+/// The smallest squared distance between two of `points_m` that is below `bound_sq` (`bound_sq`
+/// itself when no pair is closer): the closest-pair metric, through `grid` (rebuilt here with
+/// cells of `√bound_sq`) when `bound_sq` is finite and there are more than `brute_force_max`
+/// points, else by the brute-force double loop. Both give the same value (a minimum does not
+/// depend on the order).
+///
+/// ```
+/// use stringnet_math::{Vec3, spatial_grid::{SpatialGrid, closest_pair_sq}};
+/// let p = [Vec3::ZERO, Vec3::new(10.0, 0.0, 0.0), Vec3::new(0.0, 3.0, 0.0)];
+/// let mut grid = SpatialGrid::default();
+/// assert_eq!(closest_pair_sq(&p, f64::INFINITY, 0, &mut grid), 9.0);
+/// assert_eq!(closest_pair_sq(&p, 4.0, 0, &mut grid), 4.0);
+/// ```
+pub fn closest_pair_sq(
+    points_m: &[Vec3],
+    bound_sq: f64,
+    brute_force_max: usize,
+    grid: &mut SpatialGrid,
+) -> f64 {
+    let mut closest_sq = bound_sq;
+    if points_m.len() <= brute_force_max || !bound_sq.is_finite() || bound_sq <= 0.0 {
+        for (j, a) in points_m.iter().enumerate() {
+            for b in &points_m[j + 1..] {
+                closest_sq = closest_sq.min(a.distance_squared(*b));
+            }
+        }
+        return closest_sq;
+    }
+    let radius = bound_sq.sqrt();
+    grid.rebuild(points_m, radius);
+    for (j, a) in points_m.iter().enumerate() {
+        grid.for_each_within(*a, radius, |k, d2| {
+            if k > j {
+                closest_sq = closest_sq.min(d2);
+            }
+        });
+    }
+    closest_sq
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn point(extent: f64) -> impl Strategy<Value = Vec3> {
+        (-extent..extent, -extent..extent, -extent..extent).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+    }
+
+    proptest! {
+        /// Claim: the grid's neighbour sets equal brute force's exactly (same ids, sorted), for
+        /// any cell size, clustered and spread points, duplicates included.
+        #[test]
+        fn neighbour_sets_equal_brute_force(
+            mut points in prop::collection::vec(point(200.0), 0..120),
+            clustered in prop::collection::vec(point(3.0), 0..40),
+            queries in prop::collection::vec((point(220.0), 0.0..90.0f64), 1..12),
+            cell in 0.5..150.0f64,
+        ) {
+            points.extend(clustered);
+            if let Some(&p) = points.first() {
+                points.push(p);
+            }
+            let mut grid = SpatialGrid::default();
+            grid.rebuild(&points, cell);
+            let mut near = Vec::new();
+            for (c, r) in queries.iter().copied().chain(points.iter().map(|p| (*p, cell))) {
+                grid.neighbours_within(c, r, &mut near);
+                let brute: Vec<usize> =
+                    (0..points.len()).filter(|&j| points[j].distance_squared(c) < r * r).collect();
+                prop_assert_eq!(&near, &brute);
+            }
+        }
+
+        /// Claim: the closest-pair metric through the grid equals the brute-force double loop
+        /// to the last bit, for any bound.
+        #[test]
+        fn closest_pair_equals_brute_force(
+            points in prop::collection::vec(point(100.0), 2..150),
+            bound in 0.1..50.0f64,
+        ) {
+            let mut grid = SpatialGrid::default();
+            for bound_sq in [bound * bound, f64::INFINITY] {
+                let fast = closest_pair_sq(&points, bound_sq, 0, &mut grid);
+                let slow = closest_pair_sq(&points, bound_sq, usize::MAX, &mut grid);
+                prop_assert_eq!(fast.to_bits(), slow.to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn non_finite_points_and_queries_are_never_reported() {
+        let points = [Vec3::ZERO, Vec3::splat(f64::NAN), Vec3::new(f64::INFINITY, 0.0, 0.0), Vec3::X];
+        let mut grid = SpatialGrid::default();
+        grid.rebuild(&points, 2.0);
+        let mut near = Vec::new();
+        grid.neighbours_within(Vec3::ZERO, 5.0, &mut near);
+        assert_eq!(near, vec![0, 3]);
+        grid.neighbours_within(Vec3::ZERO, 1e9, &mut near);
+        assert_eq!(near, vec![0, 3]);
+        grid.neighbours_within(Vec3::splat(f64::NAN), 5.0, &mut near);
+        assert!(near.is_empty());
+        grid.rebuild(&[], f64::NAN);
+        grid.neighbours_within(Vec3::ZERO, 5.0, &mut near);
+        assert!(near.is_empty() && grid.is_empty());
+    }
+
+    #[test]
+    fn far_apart_points_share_a_small_table() {
+        // Points 1e12 m apart in 1 m cells: the table has 2N buckets, not a box's worth of cells.
+        let points: Vec<Vec3> = (0..50).map(|k| Vec3::new(1e12 * f64::from(k), -3e11, 7.0)).collect();
+        let mut grid = SpatialGrid::default();
+        grid.rebuild(&points, 1.0);
+        assert_eq!(grid.len(), 50);
+        assert!(grid.starts.len() <= 129);
+        let mut near = Vec::new();
+        grid.neighbours_within(points[17] + Vec3::new(0.5, 0.0, 0.0), 1.0, &mut near);
+        assert_eq!(near, vec![17]);
+    }
+}

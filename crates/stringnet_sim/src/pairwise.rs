@@ -1,0 +1,47 @@
+//! Reusable buffers of a step's pairwise terms (`docs/performance.md`, "Spatial grid"): the
+//! uniform hash grid, its neighbour ids and the defender–defender avoidance terms. Rebuildable at
+//! any time (not part of the state); allocation-free once warmed up.
+
+use stringnet_math::Vec3;
+use stringnet_math::avoidance::{AvoidanceParams, avoidance_accels_pairwise};
+use stringnet_math::spatial_grid::{SpatialGrid, closest_pair_sq};
+
+/// Up to this many defenders the pairwise terms use the double loop; above it, the grid
+/// (measured: `docs/performance.md`). The bundled teams up to 20 + reserves stay on the loop.
+pub const BRUTE_FORCE_MAX_AGENTS: usize = 48;
+
+/// The buffers; see the module docs.
+#[derive(Debug, Clone, Default)]
+pub struct PairwiseScratch {
+    grid: SpatialGrid,
+    neighbours: Vec<usize>,
+    avoidance_mps2: Vec<Vec3>,
+}
+
+impl PairwiseScratch {
+    /// Every defender's avoidance term `u_col` [m/s²; world] by defender id
+    /// (`stringnet_math::avoidance::avoidance_accels_pairwise`).
+    pub fn avoidance(
+        &mut self,
+        positions_m: &[Vec3],
+        velocities_mps: &[Vec3],
+        params: &AvoidanceParams,
+    ) -> &[Vec3] {
+        avoidance_accels_pairwise(
+            positions_m,
+            velocities_mps,
+            params,
+            BRUTE_FORCE_MAX_AGENTS,
+            &mut self.grid,
+            &mut self.neighbours,
+            &mut self.avoidance_mps2,
+        );
+        &self.avoidance_mps2
+    }
+
+    /// The smallest squared distance between two of `positions_m` below `bound_sq`, else
+    /// `bound_sq` (`stringnet_math::spatial_grid::closest_pair_sq`).
+    pub fn closest_pair_sq(&mut self, positions_m: &[Vec3], bound_sq: f64) -> f64 {
+        closest_pair_sq(positions_m, bound_sq, BRUTE_FORCE_MAX_AGENTS, &mut self.grid)
+    }
+}
