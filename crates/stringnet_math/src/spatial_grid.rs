@@ -4,8 +4,8 @@
 //!
 //! Points are binned by their cell `⌊x / cell_m⌋` (per axis); cells are hashed into a table of a
 //! power-of-two size ≥ 2 N, so the grid needs no bounding box and stays small however far apart
-//! the points are. Two cells may share a bucket: a query filters candidates on the exact squared
-//! distance, and visits each bucket once. Rebuilt per step; after the first rebuilds at a given
+//! the points are. Two cells may share a bucket: a query visiting a cell takes from its bucket
+//! only the points of that cell (so none twice), then filters on the exact squared distance. Rebuilt per step; after the first rebuilds at a given
 //! point count it allocates nothing.
 //!
 //! Exactness: [`SpatialGrid::neighbours_within`] returns exactly the ids `j` with
@@ -41,6 +41,8 @@ pub struct SpatialGrid {
     /// Point ids ordered by bucket (ascending id within a bucket).
     items: Vec<u32>,
     bucket_of: Vec<u32>,
+    /// The cell of each point (valid where `bucket_of` is not `u32::MAX`).
+    cell_of_point: Vec<[i64; 3]>,
 }
 
 impl SpatialGrid {
@@ -55,8 +57,11 @@ impl SpatialGrid {
         self.starts.clear();
         self.starts.resize(buckets + 1, 0);
         self.bucket_of.clear();
+        self.cell_of_point.clear();
         for p in points_m {
-            let b = if p.is_finite() { self.bucket(self.cell_of(*p)) } else { u32::MAX };
+            let cell = self.cell_of(*p);
+            let b = if p.is_finite() { self.bucket(cell) } else { u32::MAX };
+            self.cell_of_point.push(cell);
             self.bucket_of.push(b);
             if b != u32::MAX {
                 self.starts[b as usize + 1] += 1;
@@ -124,20 +129,15 @@ impl SpatialGrid {
             (0..self.points.len()).filter(|&i| self.bucket_of[i] != u32::MAX).for_each(&mut check);
             return;
         }
-        let mut seen = [u32::MAX; MAX_QUERY_CELLS as usize];
-        let mut n_seen = 0;
         for x in lo[0]..=hi[0] {
             for y in lo[1]..=hi[1] {
                 for z in lo[2]..=hi[2] {
-                    let b = self.bucket([x, y, z]);
-                    if seen[..n_seen].contains(&b) {
-                        continue;
-                    }
-                    seen[n_seen] = b;
-                    n_seen += 1;
-                    let (s, e) = (self.starts[b as usize] as usize, self.starts[b as usize + 1] as usize);
+                    let b = self.bucket([x, y, z]) as usize;
+                    let (s, e) = (self.starts[b] as usize, self.starts[b + 1] as usize);
                     for &i in &self.items[s..e] {
-                        check(i as usize);
+                        if self.cell_of_point[i as usize] == [x, y, z] {
+                            check(i as usize);
+                        }
                     }
                 }
             }

@@ -7,8 +7,9 @@ use stringnet_math::avoidance::{AvoidanceParams, avoidance_accels_pairwise};
 use stringnet_math::spatial_grid::{SpatialGrid, closest_pair_sq};
 
 /// Up to this many defenders the pairwise terms use the double loop; above it, the grid
-/// (measured: `docs/performance.md`). The bundled teams up to 20 + reserves stay on the loop.
-pub const BRUTE_FORCE_MAX_AGENTS: usize = 48;
+/// (measured by callgrind over the first seconds of the large scenarios: the grid costs more at
+/// 100 defenders, 5 % less at 200; `docs/performance.md`).
+pub const BRUTE_FORCE_MAX_AGENTS: usize = 150;
 
 /// The buffers; see the module docs.
 #[derive(Debug, Clone, Default)]

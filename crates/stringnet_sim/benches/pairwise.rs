@@ -1,0 +1,48 @@
+//! Where the spatial grid pays (`docs/performance.md`): the defender–defender avoidance of every
+//! defender by the double loop and through the grid, for teams on a sphere of slots 10 m apart
+//! (the formations' spacing scale), each defender 3 m off its slot.
+#![allow(missing_docs)]
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use stringnet_math::Vec3;
+use stringnet_math::avoidance::{AvoidanceParams, avoidance_accels_pairwise};
+use stringnet_math::spatial_grid::SpatialGrid;
+
+fn team(n: usize) -> (Vec<Vec3>, Vec<Vec3>) {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    // Sphere area per slot ≈ (10 m)²: radius = 10 sqrt(n / 4π).
+    let radius = 10.0 * (n as f64 / (4.0 * std::f64::consts::PI)).sqrt();
+    let positions = (0..n)
+        .map(|j| {
+            let z = 1.0 - 2.0 * (j as f64 + 0.5) / n as f64;
+            let rho = (1.0 - z * z).sqrt();
+            let t = golden * j as f64;
+            radius * Vec3::new(rho * t.cos(), rho * t.sin(), z) + 3.0 * Vec3::new(t.sin(), t.cos(), 0.0)
+        })
+        .collect();
+    let velocities = (0..n).map(|j| Vec3::new((j % 3) as f64, -1.0, 0.5)).collect();
+    (positions, velocities)
+}
+
+fn avoidance(c: &mut Criterion) {
+    let mut g = c.benchmark_group("pairwise_avoidance");
+    g.sample_size(20);
+    let params = AvoidanceParams::fitted_to_slots(10.0).expect("valid spacing");
+    for n in [20, 32, 48, 64, 100, 200] {
+        let (p, v) = team(n);
+        for (label, brute_force_max) in [("double_loop", usize::MAX), ("grid", 0)] {
+            let (mut grid, mut ids, mut out) = (SpatialGrid::default(), Vec::new(), Vec::new());
+            g.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {
+                b.iter(|| {
+                    avoidance_accels_pairwise(&p, &v, &params, brute_force_max, &mut grid, &mut ids, &mut out);
+                    black_box(out[0])
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, avoidance);
+criterion_main!(benches);

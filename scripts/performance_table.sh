@@ -1,0 +1,239 @@
+#!/usr/bin/env bash
+# Regenerates docs/performance.md (not run in CI: it takes a few minutes and needs a quiet machine).
+#
+#   bash scripts/performance_table.sh
+#
+# 1. Release build of the `stringnet` binary and of the `profile_run` example.
+# 2. Criterion medians (short measurement: 1 s warm-up, 3 s measurement, 10 samples) of
+#    mission/bare_loop, mission/default_run_no_recording, mission/straight-to-goal_run_no_recording
+#    and mission_large/large-200v100_first_30s_no_recording, in the same `cargo bench` run.
+# 3. Whole-process wall times of `stringnet run` (default, straight-to-goal, large-100v50,
+#    large-200v100) with every output and with `--record none` / `--trajectory-format parquet`
+#    when the binary accepts them (a flag it rejects is skipped, and the table says so);
+#    PERF_SCENARIOS="default straight-to-goal" limits the list.
+# 4. Callgrind instructions per agent-step (if valgrind is installed) of the profile_run example.
+# 5. "Before": the same whole-process timings and criterion medians for the binaries in
+#    $BASE_TARGET (default target_base/, main built at the start of the work) when present.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$root/target}
+base_target=${BASE_TARGET:-$root/target_base}
+# Whole-process scenarios (override to shorten a run on a busy machine).
+read -r -a scenarios <<<"${PERF_SCENARIOS:-default straight-to-goal large-100v50 large-200v100}"
+out_md=$root/docs/performance.md
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+cargo build --release -q -p stringnet_cli
+cargo build --release -q -p stringnet_sim --example profile_run
+bin=$CARGO_TARGET_DIR/release/stringnet
+profile_run=$CARGO_TARGET_DIR/release/examples/profile_run
+
+# --- criterion -------------------------------------------------------------------------------
+crit_args=(--warm-up-time 1 --measurement-time 3 --sample-size 10 --noplot)
+cargo bench -q -p stringnet_sim --bench mission -- "${crit_args[@]}" \
+  'mission/(bare_loop|default_run_no_recording|straight-to-goal_run_no_recording)$|mission_large/' \
+  >"$work/bench.txt" 2>&1
+# "name  time: [lo median hi]" -> "name<TAB>median_seconds"
+medians() {
+  python3 - "$1" <<'PY'
+import re, sys
+unit = {"ns": 1e-9, "µs": 1e-6, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+name = None
+for line in open(sys.argv[1], encoding="utf-8"):
+    m = re.match(r"^(\S+/\S+)", line)
+    if m and "time:" not in line:
+        name = m.group(1)
+    t = re.search(r"time:\s+\[(\S+) (\S+) (\S+) (\S+) (\S+) (\S+)\]", line)
+    if t:
+        head = re.match(r"^(\S+/\S+)\s+time:", line)
+        if head:
+            name = head.group(1)
+        print(f"{name}\t{float(t.group(3)) * unit[t.group(4)]}")
+PY
+}
+medians "$work/bench.txt" >"$work/medians.tsv"
+median_of() { awk -F'\t' -v n="$1" '$1 == n { print $2 }' "$2"; }
+
+# Agent-steps of each criterion run (agents x steps), from the example.
+agent_steps() { "$profile_run" "$@" | sed -n 's/.*agent_steps=\([0-9]*\).*/\1/p'; }
+sim_time() { "$profile_run" "$@" | sed -n 's/.* t_s=\([0-9.]*\).*/\1/p'; }
+as_default=$(agent_steps default)
+as_straight=$(agent_steps straight-to-goal)
+as_large30=$(agent_steps large-200v100 30)
+t_default=$(sim_time default)
+t_straight=$(sim_time straight-to-goal)
+t_large30=$(sim_time large-200v100 30)
+
+row_crit() { # label, median name, agent-steps, simulated seconds, medians file
+  local m
+  m=$(median_of "$2" "$5")
+  if [ -z "$m" ]; then
+    echo "| $1 | (not measured) | | |"
+    return
+  fi
+  python3 -c "m=$m; a=$3; t=$4; print(f'| $1 | {m*1e3:.1f} ms | {a/m:.3g} | {t/m:.0f}x |')"
+}
+
+# --- whole-process timings -------------------------------------------------------------------
+flag_ok() { # binary, flag...: does `run` accept it? (a 1-second run of a tiny scenario)
+  local b=$1
+  shift
+  "$b" run straight-to-goal --quiet --out "$work/probe" "$@" >/dev/null 2>&1 && rm -rf "$work/probe"
+}
+wall() { # binary, scenario, extra args... -> seconds
+  local b=$1 s=$2
+  shift 2
+  local t0 t1
+  t0=$(date +%s.%N)
+  "$b" run "$s" --quiet --out "$work/run_$s" "$@" >/dev/null
+  t1=$(date +%s.%N)
+  rm -rf "$work/run_$s"
+  python3 -c "print(f'{$t1 - $t0:.2f}')"
+}
+whole_rows() { # binary
+  local b=$1 s full none parquet sim
+  local have_none=no have_parquet=no
+  flag_ok "$b" --record none && have_none=yes
+  flag_ok "$b" --trajectory-format parquet && have_parquet=yes
+  for s in "${scenarios[@]}"; do
+    sim=${sim_s[$s]}
+    full=$(wall "$b" "$s")
+    if [ $have_none = yes ]; then none=$(wall "$b" "$s" --record none); else none="(no --record)"; fi
+    if [ $have_parquet = yes ]; then parquet=$(wall "$b" "$s" --trajectory-format parquet); else parquet="(no --trajectory-format)"; fi
+    python3 - "$s" "$sim" "$full" "$none" "$parquet" <<'PY'
+import sys
+s, sim, full, none, parquet = sys.argv[1:]
+def cell(x):
+    try:
+        v = float(x)
+    except ValueError:
+        return x
+    return f"{v:.2f} s ({float(sim) / v:.0f}x)" if sim else f"{v:.2f} s"
+print(f"| {s} | {sim or '?'} s | {cell(full)} | {cell(none)} | {cell(parquet)} |")
+PY
+  done
+  [ $have_none = yes ] || echo "skipped --record none: the binary rejects it" >&2
+  [ $have_parquet = yes ] || echo "skipped --trajectory-format parquet: the binary rejects it" >&2
+}
+# Simulated time of each whole run (the outputs do not change it).
+declare -A sim_s
+for s in "${scenarios[@]}"; do
+  sim_s[$s]=$(sim_time "$s")
+done
+
+# --- callgrind -------------------------------------------------------------------------------
+callgrind_rows() {
+  if ! command -v valgrind >/dev/null; then
+    echo "| (valgrind not installed) | | |"
+    return
+  fi
+  local args label ir as
+  for args in "--bare 26 18065" "default" "straight-to-goal" "large-200v100 30"; do
+    label=$args
+    # shellcheck disable=SC2086
+    ir=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null "$profile_run" $args 2>&1 >/dev/null |
+      sed -n 's/.*Collected : \([0-9]*\).*/\1/p')
+    # shellcheck disable=SC2086
+    as=$(agent_steps $args)
+    python3 -c "print(f'| profile_run $label | {$ir/1e9:.3f} G | {$ir/$as:.0f} |')"
+  done
+}
+
+commit=$(git rev-parse --short HEAD)
+dirty=$(git status --porcelain --untracked-files=no | grep -q . && echo " (with uncommitted changes)" || true)
+cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
+{
+  echo "# Performance"
+  echo
+  echo "Generated by \`bash scripts/performance_table.sh\` on $(date -u '+%Y-%m-%d %H:%M UTC'), commit"
+  echo "\`$commit\`$dirty; machine: $(nproc) cores (shared), $cpu. Not run in CI."
+  echo
+  echo "## Method"
+  echo
+  echo "- **Criterion** medians, short measurement (1 s warm-up, 3 s, 10 samples), all in one"
+  echo "  \`cargo bench -p stringnet_sim --bench mission\` run, so the bare loop and the mission share"
+  echo "  the machine's load. Agent-steps = agents × steps (the default run: 26 × 18 065)."
+  echo "  \`bare_loop\` is \`stringnet_sim::agent::bare_pd_loop\`: the damped double integrator under a"
+  echo "  saturated PD law, RK4 — the physical anchor, same agents and steps as the default run."
+  echo "  \`large-200v100\` is timed over its first 30 s simulated (gathering and the start of seeking)."
+  echo "- **Whole process**: wall time of \`stringnet run <scenario> --quiet\` (setup, simulation,"
+  echo "  every output: summary, trajectory, nets, events, snapshots, replay), once each; speed-up ="
+  echo "  simulated time / wall time. Columns without the flag in this binary say so."
+  echo "- **Callgrind**: instructions of \`crates/stringnet_sim/examples/profile_run.rs\` (no"
+  echo "  recording), repeatable on a shared machine, per agent-step."
+  echo "- Machine load from the other developers makes wall times noisy (up to 2-3x); callgrind is not."
+  echo
+  echo "## After (this commit)"
+  echo
+  echo "| criterion bench | median | agent-steps/s | real time |"
+  echo "|---|---|---|---|"
+  row_crit "bare loop (26 agents, 18 065 steps)" mission/bare_loop "$as_default" "$t_default" "$work/medians.tsv"
+  row_crit "default, no recording" mission/default_run_no_recording "$as_default" "$t_default" "$work/medians.tsv"
+  row_crit "straight-to-goal, no recording" mission/straight-to-goal_run_no_recording "$as_straight" "$t_straight" "$work/medians.tsv"
+  row_crit "large-200v100, first 30 s, no recording" mission_large/large-200v100_first_30s_no_recording "$as_large30" "$t_large30" "$work/medians.tsv"
+  echo
+  echo "| whole process | simulated | every output | --record none | --trajectory-format parquet |"
+  echo "|---|---|---|---|---|"
+  whole_rows "$bin"
+  echo
+  echo "| callgrind | instructions | per agent-step |"
+  echo "|---|---|---|"
+  callgrind_rows
+  if [ -x "$base_target/release/stringnet" ]; then
+    echo
+    echo "## Before (main at the start of the work, built into \`$(basename "$base_target")/\`)"
+    echo
+    base_bench=$(ls -t "$base_target"/release/deps/mission-* 2>/dev/null | grep -v '\.d$' | head -1 || true)
+    if [ -n "$base_bench" ]; then
+      "$base_bench" --bench "${crit_args[@]}" \
+        'mission/(default_run_no_recording|straight-to-goal_run_no_recording)$' >"$work/base_bench.txt" 2>&1 || true
+      medians "$work/base_bench.txt" >"$work/base_medians.tsv"
+      echo "| criterion bench | median | agent-steps/s | real time |"
+      echo "|---|---|---|---|"
+      row_crit "default, no recording" mission/default_run_no_recording "$as_default" "$t_default" "$work/base_medians.tsv"
+      row_crit "straight-to-goal, no recording" mission/straight-to-goal_run_no_recording "$as_straight" "$t_straight" "$work/base_medians.tsv"
+      echo
+    fi
+    echo "| whole process | simulated | every output | --record none | --trajectory-format parquet |"
+    echo "|---|---|---|---|---|"
+    whole_rows "$base_target/release/stringnet"
+    echo
+    echo "Callgrind before (measured once with the same \`profile_run\` example on the base commit"
+    echo "\`8a8ead5\`, 2026-12-15): bare loop 63.28 M instructions (135 per agent-step), default run"
+    echo "1.965 G (4 183 per agent-step)."
+  fi
+  echo
+  echo "## What changed (outputs byte-identical)"
+  echo
+  cat <<'NOTES'
+Every bundled scenario's `summary.json` (but `wall_time_s`), `trajectory.csv`, `events.json`
+and `net.json` are byte-identical before and after (checked on default, straight-to-goal,
+from-above, head-on, twelve-vs-four, close-start, large-100v50). Each change is an exact rewrite:
+
+- **Defender–defender avoidance** (`stringnet_math::avoidance::avoidance_accels_pairwise`):
+  each pair once (`u_p(j, i) = −u_p(i, j)` exactly), summed per defender in ascending id (the
+  brute-force order), with the range cull inlined; above 150 defenders the pairs come from the
+  spatial grid (`stringnet_math::spatial_grid`, cells of the blending range, neighbour ids
+  sorted). Property test: bit-equal to the per-defender sum, loop and grid.
+- **Closest-pair metric** (`update_metrics`): `closest_pair_sq`, through the grid with the
+  current minimum as radius above 150 defenders (a minimum does not depend on order).
+- **Net contacts**: when no face's box over the step meets any attacker path's box (grown by
+  the skin and a round-off margin), there is no first-pass crossing, so the step has no contact:
+  the face cache is not built. The swarm inside a closed net away from its faces takes this path.
+- **Attackers' nearest-face term**: an upper bound of the k-th nearest distance from the faces
+  with the nearest planes (exact for an attacker inside a closed convex net), then the scan in
+  the original order tests the plane bound first; faces beyond the bound cannot be among the k
+  nearest, so the term is unchanged (the existing culled-vs-brute-force property test).
+- **Spatial grid** switch-over above 150 defenders (`stringnet_sim::pairwise::BRUTE_FORCE_MAX_AGENTS`),
+  measured with callgrind over the first seconds of the large runs (defenders still clustered,
+  many neighbours each): at 100 defenders the grid's rebuild and 27-cell queries cost more than
+  the double loop's ~10 instructions per pair; at 200 they cost 5 % less (387 M against 406 M
+  instructions for the pairwise terms over the first 5 s of large-200v100).
+- Not changed: the tracker's fractional powers were already `exp`/`ln` forms (`sig`, the
+  tracker's `|ṽ|^(1−α2)`), and perception is 6 distance tests per step.
+NOTES
+} >"$work/performance.md"
+mv "$work/performance.md" "$out_md"
+echo "wrote $out_md"
