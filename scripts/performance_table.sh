@@ -130,7 +130,7 @@ callgrind_rows() {
     return
   fi
   local args label ir as
-  for args in "--bare 26 18065" "default" "straight-to-goal" "large-200v100 30"; do
+  for args in "--bare 26 18065" "default" "straight-to-goal" "large-200v100 10"; do
     label=$args
     # shellcheck disable=SC2086
     ir=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null "$profile_run" $args 2>&1 >/dev/null |

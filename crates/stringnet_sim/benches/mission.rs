@@ -8,7 +8,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 use stringnet_math::Vec3;
-use stringnet_math::dynamics::{AgentLimits, TimeStep};
+use stringnet_math::dynamics::TimeStep;
 use stringnet_sim::agent::{AgentState, bare_pd_loop};
 use stringnet_sim::mission::Mission;
 use stringnet_sim::phases::PhaseName;

@@ -35,7 +35,15 @@ fn avoidance(c: &mut Criterion) {
             let (mut grid, mut ids, mut out) = (SpatialGrid::default(), Vec::new(), Vec::new());
             g.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {
                 b.iter(|| {
-                    avoidance_accels_pairwise(&p, &v, &params, brute_force_max, &mut grid, &mut ids, &mut out);
+                    avoidance_accels_pairwise(
+                        &p,
+                        &v,
+                        &params,
+                        brute_force_max,
+                        &mut grid,
+                        &mut ids,
+                        &mut out,
+                    );
                     black_box(out[0])
                 })
             });
