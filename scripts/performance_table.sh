@@ -202,7 +202,8 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
     echo
     echo "Callgrind before (measured once with the same \`profile_run\` example on the base commit"
     echo "\`8a8ead5\`, 2026-12-15): bare loop 63.28 M instructions (135 per agent-step), default run"
-    echo "1.965 G (4 183 per agent-step)."
+    echo "1.965 G (4 183 per agent-step), large-100v50 first 15 s 1.739 G (after: 1.468 G),"
+    echo "large-200v100 first 10 s 4.775 G (after: 3.991 G)."
   fi
   echo
   echo "## What changed (outputs byte-identical)"
