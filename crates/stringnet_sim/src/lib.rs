@@ -10,6 +10,7 @@ pub mod fixed_decimal;
 pub mod mission;
 pub mod net_contact;
 pub mod outcome;
+pub mod pairwise;
 pub mod perception;
 pub mod phases;
 pub mod recorder;
