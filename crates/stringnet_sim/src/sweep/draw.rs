@@ -3,10 +3,13 @@
 //! The swarm is moved rigidly (translated, its offsets kept up to the spread scale) so that its
 //! centre lies at the drawn distance from `P`'s centre along the drawn direction. The episode's
 //! scenario seed is the episode seed, so the defenders' measurement noise differs per episode.
+//! The draws are taken in a fixed order (direction, distance, spread, team size, jitter, model,
+//! noise, faults), each only when its section is declared, so adding a section to a sweep file
+//! leaves the earlier draws of every episode unchanged.
 
-use super::spec::{DirectionDist, DistanceDist, SweepSpec, with_faults};
+use super::spec::{DirectionDist, DistanceDist, FaultDist, SweepSpec};
 use crate::perception::MeasurementNoise;
-use crate::scenario::ScenarioConfig;
+use crate::scenario::{FaultConfig, ScenarioConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use stringnet_math::Vec3;
@@ -63,6 +66,8 @@ pub struct DrawnInputs {
     pub noise_position_std_m: f64,
     /// σ_v of the measurement noise [m/s] (0 without noise).
     pub noise_velocity_std_mps: f64,
+    /// The episode's defender losses (drawn, or the scenario's own), by time.
+    pub faults: Vec<FaultConfig>,
 }
 
 fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
@@ -78,14 +83,25 @@ fn unit_vector(rng: &mut ChaCha8Rng, cos_min: f64, axis: Vec3) -> Vec3 {
     axis * cos_t + (b1 * phi.cos() + b2 * phi.sin()) * sin_t
 }
 
+/// `dist.count` distinct defenders of `n_defenders`, chosen uniformly (a partial Fisher–Yates
+/// shuffle), each lost at a time uniform in `dist.at_s`; sorted by time, then defender.
+fn draw_faults(rng: &mut ChaCha8Rng, dist: &FaultDist, n_defenders: usize) -> Vec<FaultConfig> {
+    let [lo, hi] = dist.count;
+    let count = rng.random_range(lo..=hi.max(lo)).min(n_defenders);
+    let mut order: Vec<usize> = (0..n_defenders).collect();
+    let mut faults: Vec<FaultConfig> = (0..count)
+        .map(|i| {
+            order.swap(i, rng.random_range(i..n_defenders));
+            FaultConfig { defender: order[i], at_s: uniform(rng, dist.at_s) }
+        })
+        .collect();
+    faults.sort_by(|a, b| a.at_s.total_cmp(&b.at_s).then(a.defender.cmp(&b.defender)));
+    faults
+}
+
 /// The scenario of episode `seed` (from [`episode_seed`]) and what was drawn. The result is not
-/// validated: the caller validates it like any scenario. Errors only when the spec's `[faults]`
-/// table does not fit the scenario (checked already by [`SweepSpec::from_toml`]).
-pub fn draw_episode(
-    base: &ScenarioConfig,
-    spec: &SweepSpec,
-    seed: u64,
-) -> Result<(ScenarioConfig, DrawnInputs), String> {
+/// validated: the caller validates it like any scenario.
+pub fn draw_episode(base: &ScenarioConfig, spec: &SweepSpec, seed: u64) -> (ScenarioConfig, DrawnInputs) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(SWEEP_STREAM);
     let mut config = base.clone();
@@ -137,8 +153,8 @@ pub fn draw_episode(
             velocity_std_mps: uniform(&mut rng, n.velocity_std_mps),
         });
     }
-    if let Some(faults) = &spec.faults {
-        config = with_faults(&config, faults)?;
+    if let Some(dist) = &spec.faults {
+        config.faults = draw_faults(&mut rng, dist, config.defenders.positions_m.len());
     }
 
     let (theta, phi) = stringnet_math::dominance::direction_angles_rad(direction);
@@ -155,8 +171,9 @@ pub fn draw_episode(
         attacker_model: model_kind(&config.attackers.model),
         noise_position_std_m: noise.position_std_m,
         noise_velocity_std_mps: noise.velocity_std_mps,
+        faults: config.faults.clone(),
     };
-    Ok((config, inputs))
+    (config, inputs)
 }
 
 /// The model's `kind` as written in the scenario.
@@ -183,8 +200,7 @@ mod tests {
         let own: Vec<Vec3> = base.attackers.positions_m.iter().map(|a| Vec3::from_array(*a)).collect();
         let own_centre = own.iter().copied().sum::<Vec3>() / own.len() as f64;
         for index in 0..50 {
-            let (config, inputs) = draw_episode(&base, &SweepSpec::default(), episode_seed(7, index))
-                .unwrap_or_else(|e| panic!("{e}"));
+            let (config, inputs) = draw_episode(&base, &SweepSpec::default(), episode_seed(7, index));
             let moved: Vec<Vec3> =
                 config.attackers.positions_m.iter().map(|a| Vec3::from_array(*a)).collect();
             let centre = moved.iter().copied().sum::<Vec3>() / moved.len() as f64;
@@ -206,8 +222,7 @@ mod tests {
             ..SweepSpec::default()
         };
         for index in 0..100 {
-            let (_, inputs) =
-                draw_episode(&base(), &spec, episode_seed(3, index)).unwrap_or_else(|e| panic!("{e}"));
+            let (_, inputs) = draw_episode(&base(), &spec, episode_seed(3, index));
             assert!(inputs.direction_theta_deg <= 20.0 + 1e-9, "{}", inputs.direction_theta_deg);
         }
     }
@@ -221,5 +236,36 @@ mod tests {
         assert_eq!(a, b);
         let seeds: std::collections::BTreeSet<u64> = (0..1000).map(|i| episode_seed(1, i)).collect();
         assert_eq!(seeds.len(), 1000);
+    }
+
+    #[test]
+    fn faults_are_distinct_defenders_of_the_team_in_range_and_leave_earlier_draws_alone() {
+        let base = base();
+        let plain = SweepSpec { defender_count: Some([18, 20]), ..SweepSpec::default() };
+        let spec =
+            SweepSpec { faults: Some(FaultDist { count: [0, 3], at_s: [20.0, 60.0] }), ..plain.clone() };
+        let mut counts = [0usize; 4];
+        let mut lost = std::collections::BTreeSet::new();
+        for index in 0..400 {
+            let seed = episode_seed(9, index);
+            let (config, inputs) = draw_episode(&base, &spec, seed);
+            let (plain_config, plain_inputs) = draw_episode(&base, &plain, seed);
+            assert_eq!(config.faults, inputs.faults);
+            assert_eq!(DrawnInputs { faults: Vec::new(), ..inputs.clone() }, plain_inputs);
+            assert_eq!(ScenarioConfig { faults: Vec::new(), ..config.clone() }, plain_config);
+            let n = config.defenders.positions_m.len();
+            let defenders: std::collections::BTreeSet<usize> =
+                config.faults.iter().map(|f| f.defender).collect();
+            assert_eq!(defenders.len(), config.faults.len(), "not distinct: {:?}", config.faults);
+            assert!(defenders.iter().all(|&d| d < n), "{:?} of {n}", config.faults);
+            assert!(config.faults.iter().all(|f| (20.0..=60.0).contains(&f.at_s)));
+            assert!(config.faults.windows(2).all(|w| w[0].at_s <= w[1].at_s), "not by time");
+            assert!(config.clone().validate().is_ok(), "{:?}", config.faults);
+            counts[config.faults.len()] += 1;
+            lost.extend(defenders);
+        }
+        // Every count 0..=3 is drawn (≈ 100 each) and every defender index below 18 is lost once.
+        assert!(counts.iter().all(|&c| c > 60), "{counts:?}");
+        assert!((0..18).all(|d| lost.contains(&d)), "{lost:?}");
     }
 }

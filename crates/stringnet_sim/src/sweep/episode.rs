@@ -95,7 +95,7 @@ pub struct EpisodeRow {
     pub seed: u64,
     /// How it ended.
     pub outcome: EpisodeOutcome,
-    /// What was drawn (absent if the draw itself failed).
+    /// What was drawn (absent only when the draw itself panicked).
     pub inputs: Option<DrawnInputs>,
     /// The mission's results.
     pub results: Option<MissionResults>,
@@ -132,7 +132,7 @@ pub fn episode_scenario(
     sweep_seed: u64,
     episode: u64,
 ) -> Result<(Scenario, DrawnInputs), String> {
-    let (config, inputs) = draw_episode(base, spec, episode_seed(sweep_seed, episode))?;
+    let (config, inputs) = draw_episode(base, spec, episode_seed(sweep_seed, episode));
     let scenario = config.validate().map_err(|e| e.to_string())?;
     Ok((scenario, inputs))
 }
@@ -158,12 +158,9 @@ pub fn run_episode(base: &ScenarioConfig, spec: &SweepSpec, sweep_seed: u64, epi
         wall_time_s: 0.0,
     };
     let drawn = catch_unwind(AssertUnwindSafe(|| -> Result<(Outcome, MissionResults), String> {
-        let (scenario, inputs) = episode_scenario(base, spec, sweep_seed, episode).inspect_err(|_| {
-            if let Ok((_, inputs)) = draw_episode(base, spec, seed) {
-                row.inputs = Some(inputs);
-            }
-        })?;
+        let (config, inputs) = draw_episode(base, spec, seed);
         row.inputs = Some(inputs);
+        let scenario = config.validate().map_err(|e| e.to_string())?;
         let mut mission = Mission::new(scenario).map_err(|e| format!("scenario cannot be set up: {e}"))?;
         let outcome = mission.run(|_, _| {});
         Ok((outcome, mission_results(&mission)))

@@ -20,7 +20,9 @@
 //! [noise]                    # the defenders' measurement noise, each std uniform in its range
 //! position_std_m = [0.0, 0.5]
 //! velocity_std_mps = [0.0, 0.2]
-//! [faults]                   # copied into every episode's scenario as its [faults] table
+//! [faults]                   # defenders lost: distinct, uniformly random among the team
+//! count = [0, 2]             # how many (uniform whole number); default [1, 1]
+//! at_s = [20.0, 150.0]       # each loss time [s], uniform; default [0, time.t_max_s]
 //! ```
 //!
 //! The file is read into a `toml::Table` and walked by hand so that every error names the
@@ -76,6 +78,16 @@ pub struct NoiseDist {
     pub velocity_std_mps: [f64; 2],
 }
 
+/// Defender losses drawn per episode: `count` distinct defenders of the episode's team, chosen
+/// uniformly, each lost at a time uniform in `at_s`; they replace the scenario's own `[[faults]]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaultDist {
+    /// How many defenders are lost, a whole number uniform in `[lo, hi]`.
+    pub count: [usize; 2],
+    /// Each loss time [s], uniform in `[lo, hi]`.
+    pub at_s: [f64; 2],
+}
+
 /// A checked sweep file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepSpec {
@@ -93,8 +105,8 @@ pub struct SweepSpec {
     pub attacker_models: Vec<AttackerModel>,
     /// Measurement noise; `None` keeps the scenario's.
     pub noise: Option<NoiseDist>,
-    /// A `[faults]` table copied into every episode's scenario.
-    pub faults: Option<toml::Table>,
+    /// Defender losses; `None` keeps the scenario's own `[[faults]]`.
+    pub faults: Option<FaultDist>,
 }
 
 impl Default for SweepSpec {
@@ -181,8 +193,8 @@ impl Reader<'_> {
 }
 
 impl SweepSpec {
-    /// Parses and checks a sweep file's text against the base scenario (team sizes, the
-    /// pass-through `[faults]` table); `source_name` names it in errors.
+    /// Parses and checks a sweep file's text against the base scenario (team sizes, the run
+    /// length); `source_name` names it in errors.
     pub fn from_toml(source_name: &str, text: &str, base: &ScenarioConfig) -> Result<SweepSpec, SweepError> {
         let r = Reader { source_name };
         let root: toml::Table = text.parse().map_err(|e: toml::de::Error| {
@@ -308,25 +320,33 @@ impl SweepSpec {
             });
         }
 
-        if let Some(v) = root.get("faults") {
-            let t = v.as_table().ok_or_else(|| r.err("faults", "must be a table"))?;
-            // The table must fit the scenario schema: checked once here, not per episode.
-            with_faults(base, t).map_err(|message| {
-                r.err("faults", format!("the scenario does not accept this table: {message}"))
-            })?;
-            spec.faults = Some(t.clone());
+        if let Some(t) = r.table(&root, "faults", &["count", "at_s"])? {
+            let count = match t.get("count") {
+                None => [1, 1],
+                Some(v) => {
+                    let [lo, hi] = r.range("faults.count", v, 0.0, false)?;
+                    if lo.fract() != 0.0 || hi.fract() != 0.0 {
+                        return Err(r.err("faults.count", format!("{v}: must be whole numbers")));
+                    }
+                    // Every drawn team must have that many defenders to lose.
+                    let smallest = spec.defender_count.map_or(base.defenders.positions_m.len(), |[lo, _]| lo);
+                    if hi > smallest as f64 {
+                        return Err(r.err(
+                            "faults.count[1]",
+                            format!("{hi}: must be <= the smallest team, {smallest} defenders"),
+                        ));
+                    }
+                    [lo as usize, hi as usize]
+                }
+            };
+            let at_s = match t.get("at_s") {
+                None => [0.0, base.time.t_max_s],
+                Some(v) => r.range("faults.at_s", v, 0.0, false)?,
+            };
+            spec.faults = Some(FaultDist { count, at_s });
         }
         Ok(spec)
     }
-}
-
-/// `config` with `faults` inserted as its `[faults]` table, through the scenario's own schema.
-pub(crate) fn with_faults(config: &ScenarioConfig, faults: &toml::Table) -> Result<ScenarioConfig, String> {
-    let mut value = toml::Value::try_from(config).map_err(|e| e.to_string())?;
-    if let Some(t) = value.as_table_mut() {
-        t.insert("faults".to_owned(), toml::Value::Table(faults.clone()));
-    }
-    ScenarioConfig::deserialize(value).map_err(|e| e.message().replace('\n', " "))
 }
 
 #[cfg(test)]
@@ -371,8 +391,25 @@ mod tests {
             error_of("[noise]\nposition_std_m = [0.5, 0.1]\n")
                 .starts_with("s.toml: noise.position_std_m[1]: ")
         );
+        assert!(error_of("[faults]\ncount = [0, 21]\n").starts_with("s.toml: faults.count[1]: "));
+        assert!(
+            error_of("[defenders]\ncount = [18, 20]\n[faults]\ncount = [0, 19]\n")
+                .starts_with("s.toml: faults.count[1]: ")
+        );
+        assert!(error_of("[faults]\ncount = [0.5, 1]\n").starts_with("s.toml: faults.count: "));
+        assert!(error_of("[faults]\nat_s = [-1, 10]\n").starts_with("s.toml: faults.at_s[0]: "));
+        assert!(error_of("[faults]\nmotor = 0.1\n").starts_with("s.toml: faults.motor: unknown field"));
         assert!(error_of("[wind]\n").starts_with("s.toml: wind: unknown section"));
         assert!(error_of("[distance\n").starts_with("s.toml: line 1: "));
+    }
+
+    #[test]
+    fn faults_default_to_one_loss_over_the_whole_run() {
+        let spec = SweepSpec::from_toml("s.toml", "[faults]\n", &base()).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(spec.faults, Some(FaultDist { count: [1, 1], at_s: [0.0, base().time.t_max_s] }));
+        let text = "[faults]\ncount = [0, 2]\nat_s = [20, 150.5]\n";
+        let spec = SweepSpec::from_toml("s.toml", text, &base()).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(spec.faults, Some(FaultDist { count: [0, 2], at_s: [20.0, 150.5] }));
     }
 
     #[test]

@@ -3,7 +3,8 @@
 //! Rows are CSV with a fixed header ([`HEADER`]); numbers use Rust's shortest round-trip format,
 //! so the same episode writes the same bytes. While a sweep runs, each finished row is appended
 //! to a journal as one line `row<TAB>checksum` ([`journal_line`]); a line without its newline or
-//! with a wrong checksum is a torn write and is redone ([`parse_journal`]).
+//! with a wrong checksum is a torn write and is redone ([`parse_journal`]). A list (the lost
+//! defenders and their times) is one field with `;` between items, so no field needs quotes.
 
 use super::episode::{EpisodeOutcome, EpisodeRow};
 use serde::Serialize;
@@ -14,7 +15,7 @@ use std::fmt::Write as _;
 /// differs between two sweeps of the same inputs.
 pub const HEADER: &str = "episode,seed,outcome,direction_theta_deg,direction_phi_deg,start_distance_m,\
 distance_scale,spread_scale,defender_jitter_m,n_defenders,attacker_model,noise_position_std_m,\
-noise_velocity_std_mps,t_seeking_s,t_enclosing_s,t_closed_s,t_herding_s,t_end_s,steps,\
+noise_velocity_std_mps,faults,fault_defenders,fault_times_s,t_seeking_s,t_enclosing_s,t_closed_s,t_herding_s,t_end_s,steps,\
 attackers_enclosed,attackers_herded,attackers_breached,attackers_free,min_attacker_gap_to_p_m,\
 max_attached_edge_m,net_contacts,edge_violations,warnings,gathering_infeasible,error,wall_time_s";
 
@@ -25,6 +26,11 @@ pub fn column(name: &str) -> Option<usize> {
 
 fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
+}
+
+/// Items joined by `;` (one CSV field; empty for none).
+fn list<T: std::fmt::Display>(items: impl Iterator<Item = T>) -> String {
+    items.map(|x| x.to_string()).collect::<Vec<_>>().join(";")
 }
 
 /// A field quoted when it holds a comma or a quote; control characters become spaces.
@@ -48,6 +54,9 @@ pub fn csv_row(row: &EpisodeRow) -> String {
         opt(i.map(|i| i.attacker_model.clone())),
         opt(i.map(|i| i.noise_position_std_m)),
         opt(i.map(|i| i.noise_velocity_std_mps)),
+        opt(i.map(|i| i.faults.len())),
+        opt(i.map(|i| list(i.faults.iter().map(|f| f.defender)))),
+        opt(i.map(|i| list(i.faults.iter().map(|f| f.at_s)))),
     ];
     let r = row.results.as_ref();
     let t = r.map(|r| &r.phase_times);
@@ -239,7 +248,7 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 
 /// The summary of `results.csv` rows (in any order).
 pub fn summarise<'a>(rows: impl IntoIterator<Item = &'a str>) -> Summary {
-    let (outcome_col, end_col) = (column("outcome").unwrap_or(2), column("t_end_s").unwrap_or(17));
+    let (outcome_col, end_col) = (column("outcome").unwrap_or(2), column("t_end_s").unwrap_or(20));
     let herded_name = EpisodeOutcome::Mission(crate::mission::Outcome::Herded).as_str();
     let mut outcomes = BTreeMap::new();
     let mut times = Vec::new();
@@ -320,8 +329,11 @@ mod tests {
 
     #[test]
     fn summary_counts_outcomes_and_herd_time_quantiles() {
-        let rows = ["0,1,herded,,,,,,,,,,,,,,,100", "1,1,timeout", "2,1,herded,,,,,,,,,,,,,,,200"];
-        let s = summarise(rows);
+        let end = column("t_end_s").unwrap_or_else(|| panic!("no t_end_s"));
+        assert_eq!(end, 20, "the fallback index in summarise");
+        let herded = |t: &str| format!("0,1,herded{}{t}", ",".repeat(end - 2));
+        let rows = [herded("100"), "1,1,timeout".to_owned(), herded("200")];
+        let s = summarise(rows.iter().map(String::as_str));
         assert_eq!((s.episodes, s.herded), (3, 2));
         assert_eq!(s.outcomes.get("timeout"), Some(&1));
         let q = s.time_to_herd_s.unwrap_or_else(|| panic!("no quantiles"));
