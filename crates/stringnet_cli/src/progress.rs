@@ -50,6 +50,16 @@ impl Progress {
         Self::new(ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::hidden()), style, what)
     }
 
+    /// A bar over `len` episodes (or any counted items) with their rate, labelled `what`: a
+    /// sweep's `sweep [====>   ] 120/1000 (15s, 8.0312/s, ~2m left)`.
+    pub fn episodes(len: u64, what: &str) -> Self {
+        let style =
+            ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed}, {per_sec}, ~{eta} left)")
+                .map(|s| s.progress_chars("=> "))
+                .unwrap_or_else(|_| ProgressStyle::default_bar());
+        Self::new(ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::hidden()), style, what)
+    }
+
     /// A spinner for work of unknown length, labelled `what`; it ticks by itself.
     pub fn spinner(what: &str) -> Self {
         let style = ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
@@ -114,11 +124,12 @@ mod tests {
     #[test]
     fn progress_off_a_terminal_is_never_drawn() {
         // Tests run with stderr captured (not a terminal): nothing is drawn.
-        let p = Progress::bar(10, "test");
-        std::thread::sleep(SHOW_AFTER + Duration::from_millis(20));
-        p.inc(5);
-        assert!(!p.shown.load(Ordering::Relaxed) || std::io::stderr().is_terminal());
-        assert_eq!(p.bar.position(), 5);
-        p.finish();
+        for p in [Progress::bar(10, "test"), Progress::episodes(10, "sweep")] {
+            std::thread::sleep(SHOW_AFTER + Duration::from_millis(20));
+            p.inc(5);
+            assert!(!p.shown.load(Ordering::Relaxed) || std::io::stderr().is_terminal());
+            assert_eq!(p.bar.position(), 5);
+            p.finish();
+        }
     }
 }

@@ -216,7 +216,9 @@ fn a_bad_sweep_file_is_exit_2_naming_the_field_and_writes_nothing() {
         ("[direction]\nkind = \"cone\"\nhalf_angle_deg = 200\n", "direction.half_angle_deg"),
         ("[defenders]\ncount = [4, 40]\n", "defenders.count[1]"),
         ("[attackers]\nmodels = [{ kind = \"leader_follower\", nonsense = 1 }]\n", "attackers.models[0]"),
-        ("[faults]\nmotor = 0.1\n", "faults"),
+        ("[faults]\nmotor = 0.1\n", "faults.motor"),
+        ("[faults]\ncount = [0, 30]\n", "faults.count[1]"),
+        ("[faults]\nat_s = [5.0, -1.0]\n", "faults.at_s[1]"),
     ] {
         let file = dir.join("bad.toml");
         std::fs::write(&file, text).unwrap();
@@ -251,7 +253,7 @@ fn a_sweep_file_draws_team_size_models_and_noise_and_keep_reruns_the_worst() {
         &file,
         "[direction]\nkind = \"cone\"\nhalf_angle_deg = 10\n[defenders]\ncount = [17, 18]\njitter_m = 1.0\n\
          [attackers]\nmodels = [{ kind = \"leader_follower\" }, { kind = \"straight_to_goal\" }]\n\
-         [noise]\nposition_std_m = [0.1, 0.3]\n",
+         [noise]\nposition_std_m = [0.1, 0.3]\n[faults]\ncount = [0, 2]\nat_s = [1.0, 4.0]\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -262,12 +264,31 @@ fn a_sweep_file_draws_team_size_models_and_noise_and_keep_reruns_the_worst() {
     let rows: Vec<Vec<&str>> = table.lines().skip(1).map(|l| l.split(',').collect()).collect();
     let models: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[col("attacker_model")]).collect();
     assert_eq!(models.into_iter().collect::<Vec<_>>(), vec!["leader_follower", "straight_to_goal"]);
+    for r in &rows {
+        let kind =
+            ["leader_follower", "straight_to_goal"][r[col("attacker_model_index")].parse::<usize>().unwrap()];
+        assert_eq!(r[col("attacker_model")], kind, "{r:?}");
+    }
     assert!(rows.iter().all(|r| ["17", "18"].contains(&r[col("n_defenders")])));
     // 17 defenders break Condition 1 on their own sphere: the team nets the largest admissible
     // subset (16) and keeps one reserve, so those draws run like the others.
     assert!(rows.iter().any(|r| r[col("n_defenders")] == "17"));
     assert!(rows.iter().all(|r| r[col("outcome")] != "rejected"), "{rows:?}");
     assert!(rows.iter().all(|r| r[col("noise_position_std_m")].parse::<f64>().unwrap() >= 0.1));
+    // Faults: 0..=2 distinct defenders of the team, each lost within [1, 4] s, `;`-separated.
+    for r in &rows {
+        let n: usize = r[col("faults")].parse().unwrap();
+        let split = |c: &str| -> Vec<String> {
+            r[col(c)].split(';').filter(|x| !x.is_empty()).map(str::to_owned).collect()
+        };
+        let (defenders, times) = (split("fault_defenders"), split("fault_times_s"));
+        assert!(n <= 2 && defenders.len() == n && times.len() == n, "{r:?}");
+        let team: usize = r[col("n_defenders")].parse().unwrap();
+        let ids: std::collections::BTreeSet<usize> = defenders.iter().map(|d| d.parse().unwrap()).collect();
+        assert!(ids.len() == n && ids.iter().all(|&d| d < team), "{r:?}");
+        assert!(times.iter().all(|t| (1.0..=4.0).contains(&t.parse::<f64>().unwrap())), "{r:?}");
+    }
+    assert!(rows.iter().any(|r| r[col("faults")] != "0"), "no episode drew a fault");
     let kept: Vec<_> = std::fs::read_dir(out.join("worst")).unwrap().collect();
     assert_eq!(kept.len(), 2);
     for k in kept {
@@ -275,7 +296,11 @@ fn a_sweep_file_draws_team_size_models_and_noise_and_keep_reruns_the_worst() {
         for f in ["scenario.toml", "summary.json", "trajectory.csv", "events.json", "net.json"] {
             assert!(k.join(f).is_file(), "{} has no {f}", k.display());
         }
-        // The kept scenario reruns as a plain `run` to the same outcome.
+        // The kept scenario holds its episode's faults and reruns as a plain `run`.
+        let kept_scenario = std::fs::read_to_string(k.join("scenario.toml")).unwrap();
+        let episode: u64 = k.file_name().unwrap().to_str().unwrap()["episode-".len()..].parse().unwrap();
+        let row = rows.iter().find(|r| r[0] == episode.to_string()).unwrap();
+        assert_eq!(kept_scenario.matches("[[faults]]").count(), row[col("faults")].parse::<usize>().unwrap());
         let again =
             stringnet(&["run", path_str(&k.join("scenario.toml")), "--out", path_str(&dir.join("again"))]);
         assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));

@@ -11,11 +11,11 @@
 //! line is dropped and redone); on a finished sweep it does nothing.
 
 pub mod outputs;
-mod progress;
 pub mod report;
 
 use crate::InputError;
 use crate::commands::run::scenario_from_args;
+use crate::progress::Progress;
 use anyhow::{Context, Result, anyhow};
 use outputs::{JOURNAL, Manifest, finish_table, keep_worst, read_manifest};
 use rayon::prelude::*;
@@ -147,7 +147,7 @@ pub fn run(args: &Args) -> Result<()> {
         .num_threads(args.jobs.unwrap_or(0))
         .build()
         .map_err(|e| anyhow!("starting the worker threads: {e}"))?;
-    let progress = progress::Progress::new(pending.len() as u64);
+    let progress = Progress::episodes(pending.len() as u64, "sweep");
     let journal_file = Mutex::new(file);
     pool.install(|| {
         pending.par_iter().with_max_len(1).try_for_each(|&episode| -> Result<()> {
@@ -160,7 +160,7 @@ pub fn run(args: &Args) -> Result<()> {
                 .and_then(|()| f.sync_data())
                 .with_context(|| format!("appending to {}", journal_path.display()))?;
             drop(f);
-            progress.tick();
+            progress.inc(1);
             Ok(())
         })
     })?;

@@ -62,6 +62,9 @@ pub struct DrawnInputs {
     pub n_defenders: usize,
     /// The attacker model's `kind`.
     pub attacker_model: String,
+    /// Its index in `[attackers] models` (`None` keeps the scenario's model): tells parameter
+    /// variants of one kind apart.
+    pub attacker_model_index: Option<usize>,
     /// σ_r of the measurement noise [m] (0 without noise).
     pub noise_position_std_m: f64,
     /// σ_v of the measurement noise [m/s] (0 without noise).
@@ -143,10 +146,11 @@ pub fn draw_episode(base: &ScenarioConfig, spec: &SweepSpec, seed: u64) -> (Scen
         })
         .collect();
 
-    if !spec.attacker_models.is_empty() {
+    let attacker_model_index = (!spec.attacker_models.is_empty()).then(|| {
         let k = rng.random_range(0..spec.attacker_models.len());
         config.attackers.model = spec.attacker_models[k].clone();
-    }
+        k
+    });
     if let Some(n) = &spec.noise {
         config.defenders.noise = Some(MeasurementNoise {
             position_std_m: uniform(&mut rng, n.position_std_m),
@@ -169,6 +173,7 @@ pub fn draw_episode(base: &ScenarioConfig, spec: &SweepSpec, seed: u64) -> (Scen
         defender_jitter_m: j,
         n_defenders: config.defenders.positions_m.len(),
         attacker_model: model_kind(&config.attackers.model),
+        attacker_model_index,
         noise_position_std_m: noise.position_std_m,
         noise_velocity_std_mps: noise.velocity_std_mps,
         faults: config.faults.clone(),

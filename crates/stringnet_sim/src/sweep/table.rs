@@ -14,7 +14,7 @@ use std::fmt::Write as _;
 /// The columns of `results.csv`. Only `wall_time_s` contains `wall`: it is the one column that
 /// differs between two sweeps of the same inputs.
 pub const HEADER: &str = "episode,seed,outcome,direction_theta_deg,direction_phi_deg,start_distance_m,\
-distance_scale,spread_scale,defender_jitter_m,n_defenders,attacker_model,noise_position_std_m,\
+distance_scale,spread_scale,defender_jitter_m,n_defenders,attacker_model,attacker_model_index,noise_position_std_m,\
 noise_velocity_std_mps,faults,fault_defenders,fault_times_s,t_seeking_s,t_enclosing_s,t_closed_s,t_herding_s,t_end_s,steps,\
 attackers_enclosed,attackers_herded,attackers_breached,attackers_free,min_attacker_gap_to_p_m,\
 max_attached_edge_m,net_contacts,edge_violations,warnings,gathering_infeasible,error,wall_time_s";
@@ -52,6 +52,7 @@ pub fn csv_row(row: &EpisodeRow) -> String {
         opt(i.map(|i| i.defender_jitter_m)),
         opt(i.map(|i| i.n_defenders)),
         opt(i.map(|i| i.attacker_model.clone())),
+        opt(i.and_then(|i| i.attacker_model_index)),
         opt(i.map(|i| i.noise_position_std_m)),
         opt(i.map(|i| i.noise_velocity_std_mps)),
         opt(i.map(|i| i.faults.len())),
@@ -248,7 +249,7 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 
 /// The summary of `results.csv` rows (in any order).
 pub fn summarise<'a>(rows: impl IntoIterator<Item = &'a str>) -> Summary {
-    let (outcome_col, end_col) = (column("outcome").unwrap_or(2), column("t_end_s").unwrap_or(20));
+    let (outcome_col, end_col) = (column("outcome").unwrap_or(2), column("t_end_s").unwrap_or(21));
     let herded_name = EpisodeOutcome::Mission(crate::mission::Outcome::Herded).as_str();
     let mut outcomes = BTreeMap::new();
     let mut times = Vec::new();
@@ -330,7 +331,7 @@ mod tests {
     #[test]
     fn summary_counts_outcomes_and_herd_time_quantiles() {
         let end = column("t_end_s").unwrap_or_else(|| panic!("no t_end_s"));
-        assert_eq!(end, 20, "the fallback index in summarise");
+        assert_eq!(end, 21, "the fallback index in summarise");
         let herded = |t: &str| format!("0,1,herded{}{t}", ",".repeat(end - 2));
         let rows = [herded("100"), "1,1,timeout".to_owned(), herded("200")];
         let s = summarise(rows.iter().map(String::as_str));
