@@ -32,12 +32,12 @@ timed() {
 }
 
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
-timed run "$bin" --quiet run default --out "$tmp/run"
+timed run "$bin" --quiet run default --out "$tmp/out-run"
 read -r run_wall run_cpu _ <"$tmp/run"
 printf '%-28s %8s %8s %12s %14s\n' "measurement" "wall_s" "cpu_s" "episodes/s" "cpu_s/episode"
 printf '%-28s %8.2f %8.2f %12s %14.3f\n' "run default (full outputs)" "$run_wall" "$run_cpu" "-" "$run_cpu"
 for jobs in 1 2; do
-  timed "jobs$jobs" "$bin" --quiet sweep default --episodes "$episodes" --jobs "$jobs" --out "$tmp/sweep$jobs"
+  timed "jobs$jobs" "$bin" --quiet sweep default --episodes "$episodes" --jobs "$jobs" --out "$tmp/out-sweep$jobs"
   read -r wall cpu _ <"$tmp/jobs$jobs"
   awk -v n="$episodes" -v w="$wall" -v c="$cpu" -v j="$jobs" 'BEGIN {
     printf "%-28s %8.2f %8.2f %12.2f %14.3f\n", "sweep --jobs " j " (" n " ep.)", w, c, n / w, c / n }'
