@@ -30,6 +30,17 @@ fn whole_run(c: &mut Criterion) {
             })
         });
     }
+    // Issue 10: a splitting swarm on the default geometry against the closed-loop defence (target
+    // ≥ 500× real time without recording; it is herded at about 293 s).
+    let split =
+        load_scenario(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/adversarial/split-2.toml"))
+            .expect("adversarial scenario");
+    g.bench_function("split-2_run_no_recording", |b| {
+        b.iter(|| {
+            let mut m = Mission::new(split.clone()).expect("mission");
+            black_box(m.run(|_, _| {}))
+        })
+    });
     // The anchor: as many agents and steps as the default run (20 defenders + 6 attackers,
     // 18 065 steps to herded).
     let default = load_scenario("default").expect("bundled scenario");

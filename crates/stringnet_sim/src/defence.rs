@@ -11,7 +11,8 @@ use crate::team_geometry::TeamDesign;
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::allocation::{
-    AllocationError, AvailableDefender, TeamDemand, carry_over, reallocate_teams, team_size,
+    AllocationError, AvailableDefender, MIN_CLUSTER_RADIUS_M, TeamDemand, carry_over, reallocate_teams,
+    team_size,
 };
 use stringnet_math::clusters::{
     Cluster, ClusterEvent, ClusterId, ClusterParams, RawCluster, cluster_attackers, track_clusters,
@@ -199,11 +200,11 @@ pub struct Orders {
 }
 
 /// The radius [m] a team's net is designed for, for a cluster of measured radius `radius_m`:
-/// ρ_ac when the cluster is the only one (the paper's team), else the cluster's radius plus
-/// `margin_m`, at most ρ_ac.
+/// ρ_ac when the cluster is the only one (the paper's team), else the cluster's radius (at least
+/// `MIN_CLUSTER_RADIUS_M`: a lone attacker has radius 0) plus `margin_m`, at most ρ_ac.
 fn design_radius_m(scenario: &Scenario, only_cluster: bool, radius_m: f64, margin_m: f64) -> f64 {
     let rho_ac = scenario.config.stringnet.swarm_radius_m;
-    if only_cluster { rho_ac } else { (radius_m + margin_m).min(rho_ac) }
+    if only_cluster { rho_ac } else { (radius_m.max(MIN_CLUSTER_RADIUS_M) + margin_m).min(rho_ac) }
 }
 
 /// Allocates `available` defenders to `clusters` (`docs/paper_map.md`, "Closed-loop defence"):
@@ -328,4 +329,99 @@ pub fn herding_goal_apart_m(safe_centre_m: Vec3, offset_m: f64, others_m: &[Vec3
     };
     let clearance = |p: Vec3| others_m.iter().map(|o| o.distance(p)).fold(f64::INFINITY, f64::min);
     (0..N).map(candidate).max_by(|a, b| clearance(*a).total_cmp(&clearance(*b))).unwrap_or(safe_centre_m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::team_geometry::TeamGeometry;
+
+    fn cluster(id: u32, members: Vec<usize>, centre_m: Vec3, radius_m: f64) -> TrackedCluster {
+        TrackedCluster { id: ClusterId(id), members, centroid_m: centre_m, ball_centre_m: centre_m, radius_m }
+    }
+
+    fn defenders(n: usize) -> Vec<AvailableDefender> {
+        (0..n)
+            .map(|j| AvailableDefender {
+                id: j,
+                position_m: Vec3::new(45.0 + 15.0 * (j / 4) as f64, -22.5 + 15.0 * (j % 4) as f64, 20.0),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_change_is_confirmed_by_three_quiet_reclusterings_or_after_settle_s() {
+        let mut d = DefenceState::new(4, 0);
+        let split = ClusterEvent::Split { from: ClusterId(0), into: vec![ClusterId(0), ClusterId(1)] };
+        assert_eq!(d.settle(vec![split.clone()], 10.0), None);
+        assert_eq!(d.settle(Vec::new(), 11.0), None);
+        assert_eq!(d.settle(Vec::new(), 12.0), None);
+        assert_eq!(d.settle(Vec::new(), 13.0), Some(vec![split.clone()]));
+        // Nothing pending: quiet re-clusterings confirm nothing.
+        assert_eq!(d.settle(Vec::new(), 14.0), None);
+        // A flicker keeps resetting the quiet count; SETTLE_S confirms it anyway.
+        let merged = ClusterEvent::Merged { from: vec![ClusterId(0), ClusterId(1)], into: ClusterId(0) };
+        assert_eq!(d.settle(vec![split.clone()], 20.0), None);
+        assert_eq!(d.settle(vec![merged.clone()], 21.0), None);
+        assert_eq!(d.settle(vec![split.clone()], 22.0), None);
+        assert_eq!(d.settle(Vec::new(), 26.0), Some(vec![split.clone(), merged, split]));
+    }
+
+    #[test]
+    fn one_cluster_gets_every_defender_as_the_papers_team() {
+        let s = Scenario::default_embedded().expect("default");
+        let c = [cluster(0, (0..6).collect(), Vec3::new(-450.0, 100.0, 150.0), 25.0)];
+        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8).expect("allocation");
+        assert_eq!(o.teams.len(), 1);
+        assert_eq!(o.teams[0].defenders, (0..20).collect::<Vec<_>>());
+        assert_eq!(o.teams[0].design, TeamDesign { swarm_radius_m: 45.0, defenders: 20 });
+        assert!(o.reserves.is_empty() && o.unserved.is_empty());
+    }
+
+    #[test]
+    fn separate_clusters_get_disjoint_teams_that_each_meet_condition_1() {
+        let s = Scenario::default_embedded().expect("default");
+        let c = [
+            cluster(0, vec![0, 2, 4], Vec3::new(-300.0, 200.0, 150.0), 18.0),
+            cluster(1, vec![1, 3], Vec3::new(-300.0, -200.0, 150.0), 12.0),
+            // A lone attacker: radius 0.
+            cluster(2, vec![5], Vec3::new(-350.0, 0.0, 300.0), 0.0),
+        ];
+        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8).expect("allocation");
+        assert_eq!(o.teams.len(), 3, "{o:?}");
+        let mut all: Vec<usize> = o.teams.iter().flat_map(|t| t.defenders.iter().copied()).collect();
+        all.extend(&o.reserves);
+        all.sort_unstable();
+        assert_eq!(all, (0..20).collect::<Vec<_>>(), "every defender once");
+        for t in &o.teams {
+            assert!(t.design.swarm_radius_m >= MIN_CLUSTER_RADIUS_M && t.design.swarm_radius_m <= 45.0);
+            let g = TeamGeometry::new(&s, t.design).expect("geometry").expect("an admissible net");
+            assert!(g.formations.sphere_max_edge_m() < s.config.stringnet.max_edge_m, "{t:?}");
+        }
+    }
+
+    #[test]
+    fn herding_goals_keep_apart_inside_s() {
+        let s = Vec3::new(150.0, 250.0, 150.0);
+        let first = herding_goal_apart_m(s, 33.0, &[]);
+        let second = herding_goal_apart_m(s, 33.0, &[first]);
+        let third = herding_goal_apart_m(s, 33.0, &[first, second]);
+        for g in [first, second, third] {
+            assert!((g.distance(s) - 33.0).abs() < 1e-9);
+        }
+        assert!(second.distance(first) > 60.0, "nearly opposite: {}", second.distance(first));
+        assert!(third.distance(first) > 40.0 && third.distance(second) > 40.0);
+    }
+
+    #[test]
+    fn the_picket_stands_between_the_cluster_and_p() {
+        let c = Vec3::new(-400.0, 0.0, 0.0);
+        let p = picket_point_m(c, Vec3::ZERO, 40.0, 0, 1);
+        assert!((p - Vec3::new(-320.0, 0.0, 0.0)).length() < 1e-9);
+        // Near P the standoff shrinks: never past 20 m outside P.
+        let near = picket_point_m(Vec3::new(-70.0, 0.0, 0.0), Vec3::ZERO, 40.0, 0, 1);
+        assert!((near - Vec3::new(-60.0, 0.0, 0.0)).length() < 1e-9);
+        let ring = picket_point_m(c, Vec3::ZERO, 40.0, 1, 4);
+        assert!((ring.distance(p) - 15.0).abs() < 1e-9);
+    }
 }

@@ -271,6 +271,7 @@ impl Mission {
                 count: 0,
             }),
             remesh_pending: false,
+            plan_retry_s: 0.0,
             edge_violating: Vec::new(),
             last_centre: None,
         };
@@ -300,28 +301,48 @@ impl Mission {
         let mut mission = Mission::with_world(scenario, derived, world)?;
         mission.scratch = scratch;
         let mut events = Vec::new();
-        mission.defend(&mut events)?;
+        if let Err(e) = mission.defend(&mut events) {
+            mission.world.metrics.warnings += 1;
+            events.push(Event::Warning { t_s: 0.0, message: format!("gathering not planned: {e}") });
+        }
         mission.pending_events = events;
         Ok(mission)
     }
 
     /// Plans the gathering of every active team that has a cluster but no plan yet (at t = 0 or
-    /// later): the members fly from where they are.
+    /// later): the members fly from where they are. A team whose plan fails tries again a re-plan
+    /// period later (the first failure is returned, for a warning).
     fn plan_teams(&mut self) -> Result<(), MissionError> {
         let (scenario, derived, w) = (&self.scenario, &self.derived, &mut self.world);
+        let mut first_error = None;
         for (team, geometry) in w.teams.iter_mut().zip(&self.geometries) {
-            if team.plan.is_some() || team.cluster.is_none() || !team.is_active() {
+            if team.plan.is_some() || team.cluster.is_none() || !team.is_active() || w.t_s < team.plan_retry_s
+            {
                 continue;
             }
             let starts: Vec<Vec3> = team.members.iter().map(|&j| w.defenders[j].position_m).collect();
-            let plan = derived.plan_gathering(scenario, geometry, &starts, team.estimate.centre_m)?;
-            team.phase = Phase::Gathering(Gathering::new(&starts, &plan, &derived.planning_limits, w.t_s)?);
-            team.slot_of_member = plan.slot_of_defender.clone();
-            team.stall = StallMonitor::new(w.t_s);
-            w.gathering_infeasible |= !plan.feasible;
-            team.plan = Some(plan);
+            let planned = derived
+                .plan_gathering(scenario, geometry, &starts, team.estimate.centre_m)
+                .map_err(MissionError::from)
+                .and_then(|plan| {
+                    let gathering = Gathering::new(&starts, &plan, &derived.planning_limits, w.t_s)?;
+                    Ok((plan, gathering))
+                });
+            match planned {
+                Ok((plan, gathering)) => {
+                    team.phase = Phase::Gathering(gathering);
+                    team.slot_of_member = plan.slot_of_defender.clone();
+                    team.stall = StallMonitor::new(w.t_s);
+                    w.gathering_infeasible |= !plan.feasible;
+                    team.plan = Some(plan);
+                }
+                Err(e) => {
+                    team.plan_retry_s = w.t_s + REPLAN_PERIOD_S;
+                    first_error.get_or_insert(e);
+                }
+            }
         }
-        Ok(())
+        first_error.map_or(Ok(()), Err)
     }
 
     /// The pipeline around `world`: the derived quantities, the attacker policy (built from the
@@ -731,6 +752,7 @@ impl Mission {
             design: order.design,
             estimate,
             remesh_pending: false,
+            plan_retry_s: 0.0,
             edge_violating: Vec::new(),
             last_centre: None,
         });

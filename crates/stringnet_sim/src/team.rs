@@ -102,6 +102,9 @@ pub struct Team {
     /// After a defender was lost from the closed net: the net (with its hole) waits for the
     /// members to reach their new slots, then the whole closed net attaches again.
     pub remesh_pending: bool,
+    /// Not before this time [s] is a failed gathering plan tried again.
+    #[serde(default)]
+    pub plan_retry_s: f64,
     /// Condition 1 per attached edge: whether the edge was at least R̄_sb long after the last step.
     pub edge_violating: Vec<bool>,
     /// The centre when the run ended (for the last `trajectory.csv` rows).

@@ -18,13 +18,19 @@ const PATH_SAMPLE_S: f64 = 1.0;
 /// The state drawn in one panel.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct Panel {
+    /// Which of the four stages it shows (0 gathering … 3 end).
+    stage: u8,
     title: String,
     defenders_m: Vec<Vec3>,
     attackers_m: Vec<Vec3>,
-    edges: Vec<[usize; 2]>,
-    faces: Vec<[usize; 3]>,
+    /// Every team's net (edges, faces by defender id), one colour per team.
+    nets: Vec<stringnet_math::mesh::NetTopology>,
     path_len: usize,
 }
+
+/// Net colours by team (cycled): the first is the one team's blue.
+const TEAM_COLOURS: [RGBColor; 4] =
+    [RGBColor(30, 60, 170), RGBColor(20, 140, 150), RGBColor(140, 60, 170), RGBColor(170, 110, 20)];
 
 /// Collects paths and the four panel states while a mission runs (serialisable, for checkpoints).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -59,18 +65,29 @@ impl SnapshotCollector {
         self.next_sample_s = w.t_s + PATH_SAMPLE_S;
     }
 
-    fn capture(&mut self, mission: &Mission, title: String) {
+    /// Captures stage `stage` (a later capture of the same stage replaces it: the closed-net panel
+    /// shows the last team's closure, so every team's net is in it).
+    fn capture(&mut self, mission: &Mission, stage: u8, title: String) {
         self.sample(mission);
         let w = &mission.world;
-        self.panels.push(Panel {
+        let panel = Panel {
+            stage,
             title,
             defenders_m: w.defenders.iter().map(|d| d.position_m).collect(),
             attackers_m: w.attackers.iter().map(|a| a.position_m).collect(),
-            // Every team's net, by defender id (several nets draw as one set of edges and faces).
-            edges: w.teams.iter().flat_map(|t| t.net.topology.edges.iter().copied()).collect(),
-            faces: w.teams.iter().flat_map(|t| t.net.topology.faces.iter().copied()).collect(),
+            nets: w
+                .teams
+                .iter()
+                .filter(|t| !t.net.topology.edges.is_empty())
+                .map(|t| t.net.topology.clone())
+                .collect(),
             path_len: self.attacker_paths.first().map_or(0, Vec::len),
-        });
+        };
+        match self.panels.iter_mut().find(|p| p.stage == stage) {
+            Some(p) if stage == 2 => *p = panel,
+            Some(_) => {}
+            None => self.panels.push(panel),
+        }
     }
 
     /// Observes one step.
@@ -79,19 +96,20 @@ impl SnapshotCollector {
         for e in &report.events {
             match e {
                 Event::PhaseChanged { to: PhaseName::Seeking, .. } => {
-                    self.capture(mission, format!("Gathering: planar StringNet (t = {t:.0} s)"));
+                    self.capture(mission, 0, format!("Gathering: planar StringNet (t = {t:.0} s)"));
                 }
                 Event::MorphStarted { .. } => {
                     self.capture(
                         mission,
+                        1,
                         format!("Seeking/enclosing: hemispherical StringNet (t = {t:.0} s)"),
                     );
                 }
                 Event::PhaseChanged { to: PhaseName::Herding, .. } => {
-                    self.capture(mission, format!("Enclosing: closed spherical StringNet (t = {t:.0} s)"));
+                    self.capture(mission, 2, format!("Enclosing: closed spherical StringNet (t = {t:.0} s)"));
                 }
                 Event::Finished { outcome, .. } => {
-                    self.capture(mission, format!("End: {} (t = {t:.0} s)", outcome.as_str()));
+                    self.capture(mission, 3, format!("End: {} (t = {t:.0} s)", outcome.as_str()));
                 }
                 _ => {}
             }
@@ -136,22 +154,33 @@ impl SnapshotCollector {
                 for path in &self.attacker_paths {
                     scene.polyline(&path[..panel.path_len.min(path.len())], RGBColor(230, 120, 120), 1);
                 }
-                scene.faces(
-                    &panel.defenders_m,
-                    &panel.faces,
-                    FaceStyle { color: RGBColor(90, 130, 230), alpha: 0.25, shade: true },
-                );
-                scene.edges(&panel.defenders_m, &panel.edges, RGBColor(30, 60, 170), 1);
+                for (k, net) in panel.nets.iter().enumerate() {
+                    let colour = TEAM_COLOURS[k % TEAM_COLOURS.len()];
+                    let light = RGBColor(
+                        colour.0.saturating_add(60),
+                        colour.1.saturating_add(70),
+                        colour.2.saturating_add(60),
+                    );
+                    scene.faces(
+                        &panel.defenders_m,
+                        &net.faces,
+                        FaceStyle { color: light, alpha: 0.25, shade: true },
+                    );
+                    scene.edges(&panel.defenders_m, &net.edges, colour, 1);
+                }
                 scene.points(&panel.defenders_m, RGBColor(20, 50, 200), 3);
                 scene.points(&panel.attackers_m, RGBColor(210, 30, 30), 3);
-                let swarm_centre =
-                    panel.attackers_m.iter().sum::<Vec3>() / panel.attackers_m.len().max(1) as f64;
-                scene.wire_sphere(
-                    swarm_centre,
-                    cfg.stringnet.swarm_radius_m,
-                    (4, 3),
-                    RGBColor(235, 160, 160),
-                );
+                // The ρ_ac ball around the swarm's centre means something for one team only.
+                if panel.nets.len() <= 1 {
+                    let swarm_centre =
+                        panel.attackers_m.iter().sum::<Vec3>() / panel.attackers_m.len().max(1) as f64;
+                    scene.wire_sphere(
+                        swarm_centre,
+                        cfg.stringnet.swarm_radius_m,
+                        (4, 3),
+                        RGBColor(235, 160, 160),
+                    );
+                }
                 draw_scene(cell, &scene, &camera, framing, Some(&panel.title), true)?;
             }
             Ok(())
