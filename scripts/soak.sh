@@ -14,16 +14,7 @@ seed=${2:-11}
 jobs=${3:-$(nproc)}
 [[ "$n" =~ ^[1-9][0-9]*$ ]] || { echo "soak.sh: N = $n: must be a positive whole number" >&2; exit 2; }
 
-if [[ ! -x /usr/bin/time ]]; then
-  apt-get update
-  DEBIAN_FRONTEND=noninteractive apt-get install -y time
-fi
-if [[ -n "${STRINGNET:-}" ]]; then
-  bin=$STRINGNET
-else
-  cargo build --release -q -p stringnet_cli
-  bin="${CARGO_TARGET_DIR:-$repo/target}/release/stringnet"
-fi
+source "$repo/scripts/timed_binary.sh"
 
 tmp=$(mktemp -d /tmp/soak.XXXXXX)
 out=${SOAK_OUT:-$tmp/sweep}

@@ -14,16 +14,7 @@ jobs=${2:-$(nproc)}
 grep -q '<!-- sweep_reports.sh: begin -->' docs/sweeps.md && grep -q '<!-- sweep_reports.sh: end -->' docs/sweeps.md \
   || { echo "sweep_reports.sh: docs/sweeps.md has no sweep_reports.sh markers" >&2; exit 1; }
 
-if [[ ! -x /usr/bin/time ]]; then
-  apt-get update
-  DEBIAN_FRONTEND=noninteractive apt-get install -y time
-fi
-if [[ -n "${STRINGNET:-}" ]]; then
-  bin=$STRINGNET
-else
-  cargo build --release -q -p stringnet_cli
-  bin="${CARGO_TARGET_DIR:-$repo/target}/release/stringnet"
-fi
+source "$repo/scripts/timed_binary.sh"
 tmp=$(mktemp -d /tmp/sweep-reports.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 out=${SWEEP_REPORTS_OUT:-$tmp}

@@ -10,16 +10,7 @@ repo=$(pwd)
 episodes=${1:-16}
 [[ "$episodes" =~ ^[1-9][0-9]*$ ]] || { echo "sweep_speed.sh: EPISODES = $episodes: must be a positive whole number" >&2; exit 2; }
 
-if [[ ! -x /usr/bin/time ]]; then
-  apt-get update
-  DEBIAN_FRONTEND=noninteractive apt-get install -y time
-fi
-if [[ -n "${STRINGNET:-}" ]]; then
-  bin=$STRINGNET
-else
-  cargo build --release -q -p stringnet_cli
-  bin="${CARGO_TARGET_DIR:-$repo/target}/release/stringnet"
-fi
+source "$repo/scripts/timed_binary.sh"
 tmp=$(mktemp -d /tmp/sweep-speed.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 

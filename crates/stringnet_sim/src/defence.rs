@@ -5,8 +5,11 @@
 //! unserved cluster and `P`. The pure algorithms are in `stringnet_math::{clusters, allocation}`;
 //! this module keeps their state between re-plans and turns their answers into team orders.
 
+use crate::outcome::{AttackerFate, Fate};
 use crate::perception::{SensedAttacker, SwarmEstimate, swarm_estimate};
+use crate::phases::Phase;
 use crate::scenario::Scenario;
+use crate::team::Team;
 use crate::team_geometry::TeamDesign;
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
@@ -156,6 +159,18 @@ impl DefenceState {
         self.next_cluster_id = tracking.next_id.0;
         tracking.events
     }
+}
+
+/// By attacker id: whether it is no longer the defence's to cluster or to close a net on (held by
+/// a herding team's closed net, or no longer free).
+pub fn held_attackers(teams: &[Team], fates: &[AttackerFate]) -> Vec<bool> {
+    let mut held: Vec<bool> = fates.iter().map(|f| f.fate != Fate::Free).collect();
+    for t in teams.iter().filter(|t| t.is_active() && matches!(t.phase, Phase::Herding(_))) {
+        for &i in &t.enclosed {
+            held[i] = true;
+        }
+    }
+    held
 }
 
 /// The clustering the defence uses: single linkage at ρ_ac, balls at most ρ_ac.

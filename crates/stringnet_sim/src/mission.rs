@@ -10,7 +10,7 @@ use crate::agent::AgentState;
 use crate::attackers::{AttackerPolicy, AttackerView};
 use crate::defence::{
     DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate, cluster_estimate,
-    cluster_params, herding_goal_apart_m, picket_point_m,
+    cluster_params, held_attackers, herding_goal_apart_m, picket_point_m,
 };
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
@@ -512,7 +512,7 @@ impl Mission {
             if due {
                 self.world.defence.next_replan_s = self.world.t_s + REPLAN_PERIOD_S;
             }
-            let excluded = self.held_attackers();
+            let excluded = held_attackers(&self.world.teams, &self.world.fates);
             let params = cluster_params(&self.scenario)?;
             let cluster_events = self.world.defence.recluster(&self.scratch.sensed, &excluded, params);
             let d = &self.world.defence;
@@ -536,19 +536,6 @@ impl Mission {
             self.update_team_estimates();
         }
         self.plan_teams()
-    }
-
-    /// By attacker id: whether it is no longer the defence's to cluster (held by a closed net, or
-    /// no longer free).
-    fn held_attackers(&self) -> Vec<bool> {
-        let w = &self.world;
-        let mut held: Vec<bool> = w.fates.iter().map(|f| f.fate != outcome::Fate::Free).collect();
-        for t in w.teams.iter().filter(|t| t.is_active() && matches!(t.phase, Phase::Herding(_))) {
-            for &i in &t.enclosed {
-                held[i] = true;
-            }
-        }
-        held
     }
 
     /// Each active team's estimate of its cluster (of the attackers it holds, once closed); when
@@ -855,12 +842,7 @@ impl Mission {
         scratch.uses_enclosing_pd.clear();
         scratch.uses_enclosing_pd.resize(defenders.len(), false);
         let mut in_team = vec![false; defenders.len()];
-        let mut unheld: Vec<bool> = fates.iter().map(|f| f.fate == outcome::Fate::Free).collect();
-        for t in teams.iter().filter(|t| t.is_active() && matches!(t.phase, Phase::Herding(_))) {
-            for &i in &t.enclosed {
-                unheld[i] = false;
-            }
-        }
+        let held = held_attackers(teams, fates);
         let herding_goals: Vec<Vec3> = teams
             .iter()
             .filter(|t| t.is_active())
@@ -904,7 +886,7 @@ impl Mission {
                 defenders,
                 attackers,
                 cluster_sensed: &scratch.cluster_sensed,
-                unheld: &unheld,
+                held: &held,
                 herding_goal_m: if single_team || !matches!(team.phase, Phase::Enclosing(_)) {
                     derived.safe_centre_m
                 } else {

@@ -195,13 +195,14 @@ impl Team {
         self.reserves.retain(|&r| r != j);
     }
 
-    /// Which attackers the closed net holds at closure: every `free` attacker inside it; each of
+    /// Which attackers the closed net holds at closure: every attacker inside it not `held` by
+    /// another net or no longer free; each of
     /// `expected` (its cluster's members) left outside is an event.
     pub fn record_enclosure(
         &mut self,
         defenders: &[AgentState],
         attackers: &[AgentState],
-        free: &[bool],
+        held: &[bool],
         expected: &[usize],
         t_s: f64,
         events: &mut Vec<Event>,
@@ -210,7 +211,7 @@ impl Team {
         let faces = &self.net.topology.faces;
         self.enclosed.clear();
         for (i, a) in attackers.iter().enumerate() {
-            if free[i] && point_inside_closed_net(a.position_m, &corners, faces) {
+            if !held[i] && point_inside_closed_net(a.position_m, &corners, faces) {
                 self.enclosed.push(i);
             } else if expected.contains(&i) {
                 events.push(Event::NotEnclosedAtClosure { t_s, team: self.id, attacker: i });

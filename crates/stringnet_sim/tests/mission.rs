@@ -252,9 +252,9 @@ fn swarm_beyond_sensing_range_is_waited_for_then_herded() {
     assert_herded_cleanly("beyond-sensing");
 }
 
-#[test]
-fn a_team_whose_sphere_breaks_condition_1_keeps_reserves() {
-    // 13 defenders at the default ratio: R_rel(13) ρ_sn ≥ R̄_sb, so the net is formed by 12.
+/// The default scenario's TOML with 13 defenders on the grid (R_rel(13) ρ_sn ≥ R̄_sb at the default
+/// ratio: the net is formed by 12, one is a reserve).
+fn default_with_thirteen_defenders() -> String {
     let mut text = BUNDLED[0].1.to_owned();
     let start = text.find("[defenders]").expect("section");
     let from = start + text[start..].find("positions_m = [").expect("positions");
@@ -262,6 +262,13 @@ fn a_team_whose_sphere_breaks_condition_1_keeps_reserves() {
     let positions: String =
         (0..13).map(|k| format!("  [{}.0, {}.0, 20.0],\n", 45 + 15 * (k / 4), -25 + 15 * (k % 4))).collect();
     text.replace_range(from..to, &format!("positions_m = [\n{positions}]\n"));
+    text
+}
+
+#[test]
+fn a_team_whose_sphere_breaks_condition_1_keeps_reserves() {
+    // 13 defenders at the default ratio: R_rel(13) ρ_sn ≥ R̄_sb, so the net is formed by 12.
+    let text = default_with_thirteen_defenders();
     let scenario = Scenario::from_toml("thirteen", &text).expect("13 defenders are accepted");
     let mission = Mission::new(scenario.clone()).expect("mission");
     let team = &mission.world.teams[0];
@@ -275,13 +282,7 @@ fn a_team_whose_sphere_breaks_condition_1_keeps_reserves() {
 /// it herds: the reserve takes the slot and the whole closed net attaches again.
 #[test]
 fn a_reserve_takes_the_slot_of_a_defender_lost_from_a_closed_net() {
-    let mut text = BUNDLED[0].1.to_owned();
-    let start = text.find("[defenders]").expect("section");
-    let from = start + text[start..].find("positions_m = [").expect("positions");
-    let to = from + text[from..].find("\n]\n").expect("end") + 3;
-    let positions: String =
-        (0..13).map(|k| format!("  [{}.0, {}.0, 20.0],\n", 45 + 15 * (k / 4), -25 + 15 * (k % 4))).collect();
-    text.replace_range(from..to, &format!("positions_m = [\n{positions}]\n"));
+    let mut text = default_with_thirteen_defenders();
     text.push_str("\n[[faults]]\ndefender = 5\nat_s = 85.0\n");
     let scenario = Scenario::from_toml("thirteen-with-a-fault", &text).expect("scenario");
     let mut mission = Mission::new(scenario.clone()).expect("mission");

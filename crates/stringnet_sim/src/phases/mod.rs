@@ -131,8 +131,8 @@ pub struct PhaseContext<'a> {
     pub attackers: &'a [AgentState],
     /// What the defenders sense of the team's cluster (its members only).
     pub cluster_sensed: &'a [SensedAttacker],
-    /// By attacker id: free and held by no closed net (what a closing net may take).
-    pub unheld: &'a [bool],
+    /// By attacker id: held by a closed net or no longer free (what a closing net may not take).
+    pub held: &'a [bool],
     /// Where in `S` the team would herd its cluster if it closed now (`S`'s centre for the one
     /// team; spread apart for several, `docs/paper_map.md`, "Closed-loop defence").
     pub herding_goal_m: Vec3,
@@ -237,7 +237,7 @@ pub fn apply(team: &mut Team, transition: Transition, ctx: &PhaseContext<'_>, ev
             let herding = e.to_herding(t, ctx.herding_goal_m);
             let committed = e.committed.clone();
             team.attach_net(crate::world::NetState::Closed, &ctx.geometry.formations, t, events);
-            team.record_enclosure(ctx.defenders, ctx.attackers, ctx.unheld, &committed, t, events);
+            team.record_enclosure(ctx.defenders, ctx.attackers, ctx.held, &committed, t, events);
             team.phase_times.closed = Some(t);
             Phase::Herding(herding)
         }
