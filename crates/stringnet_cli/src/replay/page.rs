@@ -20,18 +20,26 @@ const CSS: &str = include_str!("page.css");
 const SCRIPT: &str = include_str!("page.js");
 
 /// JSON text safe inside an HTML `<script>` element: `<`, `>`, `&`, U+2028 and U+2029 escaped.
+/// The text between them is copied in runs (the data is mostly digits and commas).
 pub fn json_for_script(json: &str) -> String {
-    let mut out = String::with_capacity(json.len());
-    for c in json.chars() {
-        match c {
-            '<' => out.push_str("\\u003c"),
-            '>' => out.push_str("\\u003e"),
-            '&' => out.push_str("\\u0026"),
-            '\u{2028}' => out.push_str("\\u2028"),
-            '\u{2029}' => out.push_str("\\u2029"),
-            c => out.push(c),
-        }
+    let mut out = String::with_capacity(json.len() + json.len() / 64);
+    let mut from = 0;
+    // `<`, `>` and `&` are bytes that occur inside no other character; U+2028 and U+2029 begin
+    // with 0xE2, as other characters do (those are copied unchanged).
+    for (at, &b) in json.as_bytes().iter().enumerate() {
+        let escape = match b {
+            b'<' => "\\u003c",
+            b'>' => "\\u003e",
+            b'&' => "\\u0026",
+            0xE2 if json[at..].starts_with('\u{2028}') => "\\u2028",
+            0xE2 if json[at..].starts_with('\u{2029}') => "\\u2029",
+            _ => continue,
+        };
+        out.push_str(&json[from..at]);
+        out.push_str(escape);
+        from = at + if b == 0xE2 { '\u{2028}'.len_utf8() } else { 1 };
     }
+    out.push_str(&json[from..]);
     out
 }
 
@@ -95,6 +103,13 @@ mod tests {
         }
         let back: serde_json::Value = serde_json::from_str(&safe).unwrap();
         assert_eq!(back["name"], name);
+    }
+
+    #[test]
+    fn escapes_exactly_the_five_characters_and_keeps_the_rest() {
+        let text = "a<b>c&d\u{2028}e\u{2029}f → € \u{2027}\u{202A}";
+        assert_eq!(json_for_script(text), "a\\u003cb\\u003ec\\u0026d\\u2028e\\u2029f → € \u{2027}\u{202A}");
+        assert_eq!(json_for_script("plain [1,2,3]"), "plain [1,2,3]");
     }
 
     #[test]
