@@ -8,8 +8,9 @@
 #    mission/bare_loop, mission/default_run_no_recording, mission/straight-to-goal_run_no_recording
 #    and mission_large/large-200v100_first_30s_no_recording, in the same `cargo bench` run.
 # 3. Whole-process wall times of `stringnet run` (default, straight-to-goal, large-100v50,
-#    large-200v100) with every output and with `--record none` / `--trajectory-format parquet`
-#    when the binary accepts them (a flag it rejects is skipped, and the table says so);
+#    large-200v100), the median of PERF_REPEATS runs (default 3), with every output and with
+#    `--record summary` / `--record none` / `--trajectory-format parquet` when the binary accepts
+#    them (a flag it rejects is skipped, and the table says so);
 #    PERF_SCENARIOS="default straight-to-goal" limits the list.
 # 4. Callgrind instructions per agent-step (if valgrind is installed) of the profile_run example.
 # 5. "Before": the same whole-process timings and criterion medians for the binaries in
@@ -21,6 +22,7 @@ export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$root/target}
 base_target=${BASE_TARGET:-$root/target_base}
 # Whole-process scenarios (override to shorten a run on a busy machine).
 read -r -a scenarios <<<"${PERF_SCENARIOS:-default straight-to-goal large-100v50 large-200v100}"
+repeats=${PERF_REPEATS:-3}
 out_md=$root/docs/performance.md
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -82,39 +84,47 @@ flag_ok() { # binary, flag...: does `run` accept it? (a 1-second run of a tiny s
   shift
   "$b" run straight-to-goal --quiet --out "$work/probe" "$@" >/dev/null 2>&1 && rm -rf "$work/probe"
 }
-wall() { # binary, scenario, extra args... -> seconds
+wall() { # binary, scenario, extra args... -> the median of $repeats wall times [s]
   local b=$1 s=$2
   shift 2
-  local t0 t1
-  t0=$(date +%s.%N)
-  "$b" run "$s" --quiet --out "$work/run_$s" "$@" >/dev/null
-  t1=$(date +%s.%N)
-  rm -rf "$work/run_$s"
-  python3 -c "print(f'{$t1 - $t0:.2f}')"
+  local t0 t1 k times=()
+  for ((k = 0; k < repeats; k++)); do
+    t0=$(date +%s.%N)
+    "$b" run "$s" --quiet --out "$work/run_$s" "$@" >/dev/null
+    t1=$(date +%s.%N)
+    rm -rf "$work/run_$s"
+    times+=("$(python3 -c "print($t1 - $t0)")")
+  done
+  python3 -c "import statistics, sys; print(f'{statistics.median(map(float, sys.argv[1:])):.3f}')" "${times[@]}"
 }
 whole_rows() { # binary
-  local b=$1 s full none parquet sim
-  local have_none=no have_parquet=no
-  flag_ok "$b" --record none && have_none=yes
+  local b=$1 s full summary none parquet sim
+  local have_record=no have_parquet=no
+  flag_ok "$b" --record none && have_record=yes
   flag_ok "$b" --trajectory-format parquet && have_parquet=yes
   for s in "${scenarios[@]}"; do
     sim=${sim_s[$s]}
     full=$(wall "$b" "$s")
-    if [ $have_none = yes ]; then none=$(wall "$b" "$s" --record none); else none="(no --record)"; fi
+    if [ $have_record = yes ]; then
+      summary=$(wall "$b" "$s" --record summary)
+      none=$(wall "$b" "$s" --record none)
+    else
+      summary="(no --record)" none="(no --record)"
+    fi
     if [ $have_parquet = yes ]; then parquet=$(wall "$b" "$s" --trajectory-format parquet); else parquet="(no --trajectory-format)"; fi
-    python3 - "$s" "$sim" "$full" "$none" "$parquet" <<'PY'
+    python3 - "$s" "$sim" "$full" "$summary" "$none" "$parquet" <<'PY'
 import sys
-s, sim, full, none, parquet = sys.argv[1:]
+s, sim, full, summary, none, parquet = sys.argv[1:]
 def cell(x):
     try:
         v = float(x)
     except ValueError:
         return x
-    return f"{v:.2f} s ({float(sim) / v:.0f}x)" if sim else f"{v:.2f} s"
-print(f"| {s} | {sim or '?'} s | {cell(full)} | {cell(none)} | {cell(parquet)} |")
+    return f"{v:.3f} s ({float(sim) / v:.0f}x)" if sim else f"{v:.3f} s"
+print(f"| {s} | {sim or '?'} s | {cell(full)} | {cell(summary)} | {cell(none)} | {cell(parquet)} |")
 PY
   done
-  [ $have_none = yes ] || echo "skipped --record none: the binary rejects it" >&2
+  [ $have_record = yes ] || echo "skipped --record summary|none: the binary rejects it" >&2
   [ $have_parquet = yes ] || echo "skipped --trajectory-format parquet: the binary rejects it" >&2
 }
 # Simulated time of each whole run (the outputs do not change it).
@@ -159,8 +169,9 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
   echo "  saturated PD law, RK4 — the physical anchor, same agents and steps as the default run."
   echo "  \`large-200v100\` is timed over its first 30 s simulated (gathering and the start of seeking)."
   echo "- **Whole process**: wall time of \`stringnet run <scenario> --quiet\` (setup, simulation,"
-  echo "  every output: summary, trajectory, nets, events, snapshots, replay), once each; speed-up ="
-  echo "  simulated time / wall time. Columns without the flag in this binary say so."
+  echo "  every output: summary, trajectory, nets, events, snapshots, replay), the median of"
+  echo "  $repeats runs each; speed-up = simulated time / wall time. Columns without the flag in this"
+  echo "  binary say so."
   echo "- **Callgrind**: instructions of \`crates/stringnet_sim/examples/profile_run.rs\` (no"
   echo "  recording), repeatable on a shared machine, per agent-step."
   echo "- Machine load from the other developers makes wall times noisy (up to 2-3x); callgrind is not."
@@ -174,8 +185,8 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
   row_crit "straight-to-goal, no recording" mission/straight-to-goal_run_no_recording "$as_straight" "$t_straight" "$work/medians.tsv"
   row_crit "large-200v100, first 30 s, no recording" mission_large/large-200v100_first_30s_no_recording "$as_large30" "$t_large30" "$work/medians.tsv"
   echo
-  echo "| whole process | simulated | every output | --record none | --trajectory-format parquet |"
-  echo "|---|---|---|---|---|"
+  echo "| whole process | simulated | every output | --record summary | --record none | --trajectory-format parquet |"
+  echo "|---|---|---|---|---|---|"
   whole_rows "$bin"
   echo
   echo "| callgrind | instructions | per agent-step |"
@@ -196,8 +207,8 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
       row_crit "straight-to-goal, no recording" mission/straight-to-goal_run_no_recording "$as_straight" "$t_straight" "$work/base_medians.tsv"
       echo
     fi
-    echo "| whole process | simulated | every output | --record none | --trajectory-format parquet |"
-    echo "|---|---|---|---|---|"
+    echo "| whole process | simulated | every output | --record summary | --record none | --trajectory-format parquet |"
+    echo "|---|---|---|---|---|---|"
     whole_rows "$base_target/release/stringnet"
     echo
     echo "Callgrind before (measured once with the same \`profile_run\` example on the base commit"
