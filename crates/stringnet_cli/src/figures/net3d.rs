@@ -14,47 +14,45 @@ use stringnet_math::Vec3;
 
 /// An orthographic camera looking at the scene from the direction
 /// `(cos pitch cos yaw, cos pitch sin yaw, sin pitch)` (world `z` is up on screen for
-/// `|pitch| < 90°`).
+/// `|pitch| < 90°`). Its screen axes are computed once, not at every projected point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Camera {
-    /// Azimuth of the viewing direction about world `z` [rad].
-    pub yaw_rad: f64,
-    /// Elevation of the viewing direction above the `xy` plane [rad].
-    pub pitch_rad: f64,
+    /// The screen's right unit vector in the world.
+    right: Vec3,
+    /// The screen's up unit vector in the world.
+    up: Vec3,
+    /// The unit vector from the scene toward the viewer (`right × up`).
+    toward: Vec3,
 }
 
 impl Camera {
-    /// A camera from yaw and pitch in degrees.
+    /// A camera from yaw (azimuth of the viewing direction about world `z`) and pitch (its
+    /// elevation above the `xy` plane) in degrees.
     pub fn from_degrees(yaw_deg: f64, pitch_deg: f64) -> Self {
-        Self { yaw_rad: yaw_deg.to_radians(), pitch_rad: pitch_deg.to_radians() }
+        let (sy, cy) = yaw_deg.to_radians().sin_cos();
+        let (sp, cp) = pitch_deg.to_radians().sin_cos();
+        Self {
+            right: Vec3::new(-sy, cy, 0.0),
+            up: Vec3::new(-sp * cy, -sp * sy, cp),
+            toward: Vec3::new(cp * cy, cp * sy, sp),
+        }
     }
 
     /// The unit vector from the scene toward the viewer.
     pub fn toward_viewer(&self) -> Vec3 {
-        let (sy, cy) = self.yaw_rad.sin_cos();
-        let (sp, cp) = self.pitch_rad.sin_cos();
-        Vec3::new(cp * cy, cp * sy, sp)
+        self.toward
     }
 
     /// `(right, up, depth)` of `p`: screen coordinates in the scene's units and the distance
     /// toward the viewer (larger is nearer). `right × up = toward_viewer`.
     pub fn project(&self, p: Vec3) -> (f64, f64, f64) {
-        let (right, up) = self.screen_axes();
-        (p.dot(right), p.dot(up), p.dot(self.toward_viewer()))
-    }
-
-    /// The screen's right and up unit vectors in the world.
-    fn screen_axes(&self) -> (Vec3, Vec3) {
-        let (sy, cy) = self.yaw_rad.sin_cos();
-        let (sp, cp) = self.pitch_rad.sin_cos();
-        (Vec3::new(-sy, cy, 0.0), Vec3::new(-sp * cy, -sp * sy, cp))
+        (p.dot(self.right), p.dot(self.up), p.dot(self.toward))
     }
 
     /// A world point that projects to screen coordinates `(right, up)` (depth 0): the inverse of
     /// [`Camera::project`] on the screen plane, e.g. to centre a [`Framing::Fixed`] view.
     pub fn unproject(&self, right: f64, up: f64) -> Vec3 {
-        let (r, u) = self.screen_axes();
-        right * r + up * u
+        right * self.right + up * self.up
     }
 }
 
