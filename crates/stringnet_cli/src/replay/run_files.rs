@@ -196,12 +196,17 @@ fn assemble(
         TrajectorySource::Csv(csv) => {
             frames(csv_rows(csv)?.into_iter().map(Ok), n_attackers, n_defenders, &defender_team)
         }
-        TrajectorySource::Rows(rows) => frames(
-            rows.iter().enumerate().map(|(i, r)| Ok(row_view(i + 2, r))),
-            n_attackers,
-            n_defenders,
-            &defender_team,
-        ),
+        TrajectorySource::Rows(rows) => {
+            // The rows of one sample share their time: it is rounded once per sample.
+            let mut time = (f64::NAN, f64::NAN);
+            let views = rows.iter().enumerate().map(|(i, r)| {
+                if r.t_s.to_bits() != time.0.to_bits() {
+                    time = (r.t_s, quantise::<TIME_PLACES>(r.t_s));
+                }
+                Ok(row_view(i + 2, r, time.1))
+            });
+            frames(views, n_attackers, n_defenders, &defender_team)
+        }
     }?;
     let marks = each(&Field::root("events.json", events), mark)?;
     let recorded = optional(&s, "attackers", |f| each(f, fate))?;
@@ -346,11 +351,11 @@ fn bad(line: usize, what: &str) -> InputError {
     InputError(format!("trajectory.csv: line {line}: {what}"))
 }
 
-/// A row kept in memory, rounded as `trajectory.csv` writes it.
-fn row_view(line: usize, r: &TrajectoryRow) -> RowView<'static> {
+/// A row kept in memory, rounded as `trajectory.csv` writes it (`t_s`: its time so rounded).
+fn row_view(line: usize, r: &TrajectoryRow, t_s: f64) -> RowView<'static> {
     RowView {
         line,
-        t_s: quantise::<TIME_PLACES>(r.t_s),
+        t_s,
         phase: r.phase.as_str(),
         role: r.role.as_str(),
         id: r.id,
