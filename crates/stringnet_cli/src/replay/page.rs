@@ -20,24 +20,39 @@ const CSS: &str = include_str!("page.css");
 const SCRIPT: &str = include_str!("page.js");
 
 /// JSON text safe inside an HTML `<script>` element: `<`, `>`, `&`, U+2028 and U+2029 escaped.
-/// The text between them is copied in runs (the data is mostly digits and commas).
+/// The text between them is copied in runs, and blocks of bytes holding none of their first
+/// bytes are passed over whole (the data is mostly digits and commas).
 pub fn json_for_script(json: &str) -> String {
-    let mut out = String::with_capacity(json.len() + json.len() / 64);
-    let mut from = 0;
+    /// Bytes per block tested at once.
+    const BLOCK: usize = 16;
     // `<`, `>` and `&` are bytes that occur inside no other character; U+2028 and U+2029 begin
     // with 0xE2, as other characters do (those are copied unchanged).
-    for (at, &b) in json.as_bytes().iter().enumerate() {
-        let escape = match b {
+    let may_start_escape = |b: u8| matches!(b, b'<' | b'>' | b'&' | 0xE2);
+    let bytes = json.as_bytes();
+    let mut out = String::with_capacity(json.len() + json.len() / 64);
+    let (mut from, mut at) = (0, 0);
+    while at < bytes.len() {
+        if let Some(block) = bytes.get(at..at + BLOCK)
+            && !block.iter().fold(false, |hit, &b| hit | may_start_escape(b))
+        {
+            at += BLOCK;
+            continue;
+        }
+        let escape = match bytes[at] {
             b'<' => "\\u003c",
             b'>' => "\\u003e",
             b'&' => "\\u0026",
             0xE2 if json[at..].starts_with('\u{2028}') => "\\u2028",
             0xE2 if json[at..].starts_with('\u{2029}') => "\\u2029",
-            _ => continue,
+            _ => {
+                at += 1;
+                continue;
+            }
         };
         out.push_str(&json[from..at]);
         out.push_str(escape);
-        from = at + if b == 0xE2 { '\u{2028}'.len_utf8() } else { 1 };
+        at += if bytes[at] == 0xE2 { '\u{2028}'.len_utf8() } else { 1 };
+        from = at;
     }
     out.push_str(&json[from..]);
     out
@@ -110,6 +125,13 @@ mod tests {
         let text = "a<b>c&d\u{2028}e\u{2029}f → € \u{2027}\u{202A}";
         assert_eq!(json_for_script(text), "a\\u003cb\\u003ec\\u0026d\\u2028e\\u2029f → € \u{2027}\u{202A}");
         assert_eq!(json_for_script("plain [1,2,3]"), "plain [1,2,3]");
+        // Characters to escape at every offset of the 16-byte blocks, among multi-byte ones.
+        let long = format!("{}&{}\u{2029}é{}<", "0123456789".repeat(3), "é".repeat(9), "→".repeat(7));
+        for skip in 0..20 {
+            let text: String = long.chars().skip(skip).collect();
+            let oracle = text.replace('<', "\\u003c").replace('&', "\\u0026").replace('\u{2029}', "\\u2029");
+            assert_eq!(json_for_script(&text), oracle, "{text}");
+        }
     }
 
     #[test]
