@@ -9,7 +9,7 @@
 use crate::figures::snapshots::SnapshotCollector;
 use crate::output::Staged;
 use anyhow::{Context, Result};
-use std::io::BufWriter;
+use std::io::{BufWriter, Write as _};
 use stringnet_sim::mission::{Mission, Outcome};
 use stringnet_sim::recorder::Recorder;
 
@@ -122,13 +122,17 @@ pub fn write_run_files(staged: &mut Staged, run: FinishedRun<'_>, options: Outpu
             }
         });
         let page_job = scope.spawn(|| -> Result<()> {
-            let page = crate::replay::page_from_outputs(
+            let file = std::fs::File::create(&page_path)
+                .with_context(|| format!("creating {}", page_path.display()))?;
+            let mut out = BufWriter::with_capacity(1 << 16, file);
+            crate::replay::write_page_from_outputs(
                 &outputs.summary_json,
                 &outputs.net_json,
                 &outputs.events_json,
                 &trajectory.rows,
+                &mut out,
             )?;
-            std::fs::write(&page_path, page).with_context(|| format!("writing {}", page_path.display()))
+            out.flush().with_context(|| format!("writing {}", page_path.display()))
         });
         // The PNG needs the mission (not `Sync`: its attacker policy), so it is drawn here.
         let png = snapshots.render(run.mission, &png_path).context("drawing snapshots.png");

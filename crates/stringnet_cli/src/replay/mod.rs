@@ -22,16 +22,17 @@ pub fn build_page(dir: &Path) -> Result<String> {
     page::render_page(&run_files::read_run(dir)?)
 }
 
-/// The replay page of a finished run from its outputs in memory (how `stringnet run` adds its
-/// page without reading its own files back). The outputs are this program's own, so any failure
-/// is internal (exit status 1).
-pub fn page_from_outputs(
+/// Writes the replay page of a finished run from its outputs in memory to `out` (how `stringnet
+/// run` adds its page without reading its own files back). The outputs are this program's own,
+/// so any failure is internal (exit status 1).
+pub fn write_page_from_outputs(
     summary_json: &str,
     net_json: &str,
     events_json: &str,
     rows: &[stringnet_sim::trajectory::TrajectoryRow],
-) -> Result<String> {
+    out: &mut impl std::io::Write,
+) -> Result<()> {
     run_files::from_outputs(summary_json, net_json, events_json, rows)
-        .and_then(|data| page::render_page(&data))
+        .and_then(|data| page::write_page(&data, out))
         .map_err(|e| anyhow::anyhow!("building replay.html: {e:#}"))
 }

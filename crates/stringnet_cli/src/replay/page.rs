@@ -19,17 +19,17 @@ const CSS: &str = include_str!("page.css");
 /// The page's script (reads the data, draws with three.js).
 const SCRIPT: &str = include_str!("page.js");
 
-/// JSON text safe inside an HTML `<script>` element: `<`, `>`, `&`, U+2028 and U+2029 escaped.
-/// The text between them is copied in runs, and blocks of bytes holding none of their first
-/// bytes are passed over whole (the data is mostly digits and commas).
-pub fn json_for_script(json: &str) -> String {
+/// Hands `emit` JSON text safe inside an HTML `<script>` element (`<`, `>`, `&`, U+2028 and
+/// U+2029 escaped) piece by piece: runs of `json` and escapes. The runs are found by passing
+/// over 16-byte blocks that hold none of the escaped characters' first bytes (the data is mostly
+/// digits and commas).
+fn script_safe_pieces(json: &str, mut emit: impl FnMut(&str) -> std::io::Result<()>) -> std::io::Result<()> {
     /// Bytes per block tested at once.
     const BLOCK: usize = 16;
     // `<`, `>` and `&` are bytes that occur inside no other character; U+2028 and U+2029 begin
     // with 0xE2, as other characters do (those are copied unchanged).
     let may_start_escape = |b: u8| matches!(b, b'<' | b'>' | b'&' | 0xE2);
     let bytes = json.as_bytes();
-    let mut out = String::with_capacity(json.len() + json.len() / 64);
     let (mut from, mut at) = (0, 0);
     while at < bytes.len() {
         if let Some(block) = bytes.get(at..at + BLOCK)
@@ -49,13 +49,12 @@ pub fn json_for_script(json: &str) -> String {
                 continue;
             }
         };
-        out.push_str(&json[from..at]);
-        out.push_str(escape);
+        emit(&json[from..at])?;
+        emit(escape)?;
         at += if bytes[at] == 0xE2 { '\u{2028}'.len_utf8() } else { 1 };
         from = at;
     }
-    out.push_str(&json[from..]);
-    out
+    emit(&json[from..])
 }
 
 /// Text safe inside HTML element content or a quoted attribute.
@@ -76,37 +75,61 @@ pub fn html_text(text: &str) -> String {
 
 /// The page for `data`.
 pub fn render_page(data: &ReplayData) -> Result<String> {
+    let mut page = Vec::new();
+    write_page(data, &mut page)?;
+    // Every part is a `&str`, escapes are ASCII.
+    String::from_utf8(page).context("the page is not UTF-8")
+}
+
+/// Writes the page for `data` to `out`, part by part (the page is never assembled in memory).
+pub fn write_page(data: &ReplayData, out: &mut impl std::io::Write) -> Result<()> {
     let json = serde_json::to_string(data).context("serialising the replay data")?;
     let title = html_text(&format!("{}: {} (stringnet replay)", data.name, data.outcome));
+    let three_version = html_text(THREE_VERSION.trim());
     // Placeholders are located in the template itself, never in inserted text, so a scenario
-    // named `{{CSS}}` stays a name.
+    // named `{{CSS}}` stays a name. The data is the one part written escaped.
     let mut parts = Vec::new();
-    for (key, value) in [
-        ("{{TITLE}}", title),
-        ("{{THREE_VERSION}}", html_text(THREE_VERSION.trim())),
-        ("{{CSS}}", CSS.to_owned()),
-        ("{{THREE}}", THREE_JS.to_owned()),
-        ("{{SCRIPT}}", SCRIPT.to_owned()),
-        ("{{DATA}}", json_for_script(&json)),
+    for (key, value, escaped) in [
+        ("{{TITLE}}", title.as_str(), false),
+        ("{{THREE_VERSION}}", three_version.as_str(), false),
+        ("{{CSS}}", CSS, false),
+        ("{{THREE}}", THREE_JS, false),
+        ("{{SCRIPT}}", SCRIPT, false),
+        ("{{DATA}}", json.as_str(), true),
     ] {
         let at = TEMPLATE.find(key).with_context(|| format!("page template lacks {key}"))?;
-        parts.push((at, key.len(), value));
+        parts.push((at, key.len(), value, escaped));
     }
     parts.sort_by_key(|p| p.0);
-    let mut page = String::with_capacity(TEMPLATE.len() + parts.iter().map(|p| p.2.len()).sum::<usize>());
     let mut from = 0;
-    for (at, len, value) in parts {
-        page.push_str(&TEMPLATE[from..at]);
-        page.push_str(&value);
+    let mut write = |text: &str| out.write_all(text.as_bytes());
+    for (at, len, value, escaped) in parts {
+        write(&TEMPLATE[from..at]).context("writing the page")?;
+        if escaped {
+            script_safe_pieces(value, &mut write).context("writing the page")?;
+        } else {
+            write(value).context("writing the page")?;
+        }
         from = at + len;
     }
-    page.push_str(&TEMPLATE[from..]);
-    Ok(page)
+    write(&TEMPLATE[from..]).context("writing the page")?;
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The escaped text of `json` as one string.
+    fn json_for_script(json: &str) -> String {
+        let mut out = String::new();
+        script_safe_pieces(json, |piece| {
+            out.push_str(piece);
+            Ok(())
+        })
+        .unwrap();
+        out
+    }
 
     #[test]
     fn embedded_json_cannot_close_the_script_and_reads_back_unchanged() {
