@@ -421,4 +421,18 @@ mod tests {
             DirectionDist::Cone { axis: Some(Vec3::Z), half_angle_rad: std::f64::consts::FRAC_PI_2 }
         );
     }
+
+    #[test]
+    fn every_example_sweep_file_is_accepted() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/sweeps");
+        let mut n = 0;
+        for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{dir}: {e}")) {
+            let path = entry.unwrap_or_else(|e| panic!("{e}")).path();
+            let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let name = path.display().to_string();
+            SweepSpec::from_toml(&name, &text, &base()).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+        assert!(n >= 4, "{n} example sweep files");
+    }
 }
