@@ -13,8 +13,10 @@
 #    them (a flag it rejects is skipped, and the table says so);
 #    PERF_SCENARIOS="default straight-to-goal" limits the list.
 # 4. Callgrind instructions per agent-step (if valgrind is installed) of the profile_run example.
-# 5. "Before": the same whole-process timings and criterion medians for the binaries in
-#    $BASE_TARGET (default target_base/, main built at the start of the work) when present.
+# 5. "Before": the same whole-process timings, criterion medians and callgrind counts for the
+#    binaries in $BASE_TARGET (default target_base/, main built at the start of the work, with
+#    `cargo build --release -p stringnet_cli`, `cargo bench --no-run -p stringnet_sim --bench
+#    mission` and `cargo build --release -p stringnet_sim --example profile_run`) when present.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -134,6 +136,7 @@ for s in "${scenarios[@]}"; do
 done
 
 # --- callgrind -------------------------------------------------------------------------------
+# callgrind_rows PROFILE_RUN_BINARY
 callgrind_rows() {
   if ! command -v valgrind >/dev/null; then
     echo "| (valgrind not installed) | | |"
@@ -143,7 +146,7 @@ callgrind_rows() {
   for args in "--bare 26 18065" "default" "straight-to-goal" "large-200v100 10"; do
     label=$args
     # shellcheck disable=SC2086
-    ir=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null "$profile_run" $args 2>&1 >/dev/null |
+    ir=$(valgrind --tool=callgrind --callgrind-out-file=/dev/null "$1" $args 2>&1 >/dev/null |
       sed -n 's/.*Collected : \([0-9]*\).*/\1/p')
     # shellcheck disable=SC2086
     as=$(agent_steps $args)
@@ -191,7 +194,7 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
   echo
   echo "| callgrind | instructions | per agent-step |"
   echo "|---|---|---|"
-  callgrind_rows
+  callgrind_rows "$profile_run"
   if [ -x "$base_target/release/stringnet" ]; then
     echo
     echo "## Before (main at the start of the work, built into \`$(basename "$base_target")/\`)"
@@ -211,10 +214,12 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
     echo "|---|---|---|---|---|---|"
     whole_rows "$base_target/release/stringnet"
     echo
-    echo "Callgrind before (measured once with the same \`profile_run\` example on the base commit"
-    echo "\`8a8ead5\`, 2026-12-15): bare loop 63.28 M instructions (135 per agent-step), default run"
-    echo "1.965 G (4 183 per agent-step), large-100v50 first 15 s 1.739 G (after: 1.468 G),"
-    echo "large-200v100 first 10 s 4.775 G (after: 3.991 G)."
+    if [ -x "$base_target/release/examples/profile_run" ]; then
+      echo
+      echo "| callgrind | instructions | per agent-step |"
+      echo "|---|---|---|"
+      callgrind_rows "$base_target/release/examples/profile_run"
+    fi
   fi
   echo
   echo "## What changed (outputs byte-identical)"
@@ -245,6 +250,22 @@ from-above, head-on, twelve-vs-four, close-start, large-100v50). Each change is 
   instructions for the pairwise terms over the first 5 s of large-200v100).
 - Not changed: the tracker's fractional powers were already `exp`/`ln` forms (`sig`, the
   tracker's `|ṽ|^(1−α2)`), and perception is 6 distance tests per step.
+
+Second round (2026-12-20), also exact, outputs byte-identical on every bundled scenario:
+
+- **Attackers' nearest-face term**: each attacker's candidate faces and plane distances are
+  collected once and read by both passes; the upper bound's closest points are reused by the scan.
+- **Attackers' formation term**: each attacker pair once (`u_p(j, i) = −u_p(i, j)` exactly),
+  summed in the per-attacker order (bit-equal property test).
+- **Potential shape factors** (`stringnet_math::avoidance::PotentialShape`) cached once.
+- **Closest-pair metric**: a sweep along x, the order kept between steps (bit-equal property test
+  against the double loop, NaN and infinities included).
+- **Net contacts**: the union of the attacker paths' boxes is tested before each path box (a face
+  box missing the union misses every path).
+- **Outputs**: `snapshots.png` drawn into a white RGB buffer and encoded with one fixed filter
+  (`Sub`) and fast compression (same pixels; 482 → 507 kB on the default run); the replay page
+  streamed to its file; a sample's time rounded once; the page's JSON escaping skips 16-byte blocks
+  with nothing to escape (same page, byte for byte).
 NOTES
 } >"$work/performance.md"
 mv "$work/performance.md" "$out_md"
