@@ -81,6 +81,11 @@ pub struct PotentialShape {
     lower_singular_m: f64,
     desired_m: f64,
     upper_singular_m: f64,
+    /// `w1`, `w2` and `w2 − w1 w0`, derived once from the three distances (the gradient's
+    /// invariant factors; evaluated per call before, the same expressions).
+    w1: f64,
+    w2: f64,
+    w2_minus_w1_w0: f64,
 }
 
 impl PotentialShape {
@@ -102,7 +107,14 @@ impl PotentialShape {
                 format!("in (lower_singular_m, upper_singular_m) = ({w0}, {upper})"),
             ));
         }
-        Ok(Self { lower_singular_m: w0, desired_m: desired, upper_singular_m: upper })
+        Ok(Self::from_ordered(w0, desired, upper))
+    }
+
+    /// The shape of distances already known to be ordered, with its derived factors.
+    fn from_ordered(lower_singular_m: f64, desired_m: f64, upper_singular_m: f64) -> Self {
+        let w1 = (desired_m - lower_singular_m) / (upper_singular_m - desired_m);
+        let w2 = w1 * upper_singular_m;
+        Self { lower_singular_m, desired_m, upper_singular_m, w1, w2, w2_minus_w1_w0: w2 - w1 * lower_singular_m }
     }
 
     /// `w0 = R̲^∞`, m.
@@ -121,8 +133,7 @@ impl PotentialShape {
     }
 
     fn w1_w2(&self) -> (f64, f64) {
-        let w1 = (self.desired_m - self.lower_singular_m) / (self.upper_singular_m - self.desired_m);
-        (w1, w1 * self.upper_singular_m)
+        (self.w1, self.w2)
     }
 }
 
@@ -163,7 +174,7 @@ pub fn potential_gradient(distance_m: f64, shape: &PotentialShape) -> Option<f64
     let b = distance_m - w0;
     let k1 = a * a - b * b;
     let k2 = a * a + b * b;
-    Some(-(w2 - w1 * w0) * k1 / ((w0 - distance_m) * a * k2))
+    Some(-shape.w2_minus_w1_w0 * k1 / ((w0 - distance_m) * a * k2))
 }
 
 /// `∂W/∂R` clipped to `[−ν, ν]`, `−ν` at or below `w0` and `+ν` at or beyond `R̄^∞` (design §B2.2).
@@ -246,7 +257,7 @@ impl AvoidanceParams {
         Self {
             blend_inner_m: 6.0,
             blend_outer_m: 15.0,
-            shape: PotentialShape { lower_singular_m: 1.0, desired_m: 30.0, upper_singular_m: 60.0 },
+            shape: PotentialShape::from_ordered(1.0, 30.0, 60.0),
             gain_mu: 20.0,
             damping_zeta: 1.0,
             clip_nu: 10.0,
@@ -543,6 +554,27 @@ mod tests {
                     prop_assert_eq!(u.to_array().map(f64::to_bits), brute.to_array().map(f64::to_bits), "agent {}", i);
                 }
             }
+        }
+
+        /// Claim (the shape's cached factors are exact): `∂W/∂R` equals the design §B2.2 formula
+        /// with `w1`, `w2` and `w2 − w1 w0` evaluated at every call, bit for bit.
+        #[test]
+        fn cached_shape_factors_give_the_gradient_bit_for_bit(
+            w0 in 0.0..20.0f64,
+            gap in 0.1..50.0f64,
+            above in 0.1..200.0f64,
+            t in 0.0..1.0f64,
+        ) {
+            let (desired, upper) = (w0 + gap, w0 + gap + above);
+            let shape = PotentialShape::new(w0, desired, upper).unwrap();
+            let r = w0 + t * (upper - w0);
+            prop_assume!(r > w0 && r < upper);
+            let w1 = (desired - w0) / (upper - desired);
+            let w2 = w1 * upper;
+            let (a, b) = (w1 * r - w2, r - w0);
+            let (k1, k2) = (a * a - b * b, a * a + b * b);
+            let formula = -(w2 - w1 * w0) * k1 / ((w0 - r) * a * k2);
+            prop_assert_eq!(potential_gradient(r, &shape).unwrap().to_bits(), formula.to_bits());
         }
 
         /// Digest §2.2: within the blending range the defender term is purely repulsive, and the

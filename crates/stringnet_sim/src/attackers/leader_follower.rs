@@ -283,6 +283,8 @@ pub struct LeaderFollower {
     face_bounds: Vec<FaceBound>,
     face_spheres: Vec<(Vec3, f64)>,
     face_grid: SphereGrid,
+    /// Scratch of [`Self::net_term`]: (plane distance [m], face bound index) per candidate face.
+    candidates: Vec<(f64, usize)>,
 }
 
 impl LeaderFollower {
@@ -326,6 +328,7 @@ impl LeaderFollower {
             face_bounds: Vec::new(),
             face_spheres: Vec::new(),
             face_grid: SphereGrid::default(),
+            candidates: Vec::new(),
         }
     }
 
@@ -414,66 +417,87 @@ impl LeaderFollower {
         self.face_grid.rebuild(&self.face_spheres, (2.0 * max_radius).max(1.0));
     }
 
+    /// The candidate faces of attacker position `ri` for a reach of `range`, in the grid's
+    /// visiting order, each with its plane distance `|n̂ · ri − plane_offset|` (the lower bound
+    /// both passes of [`Self::net_term`] test, evaluated once), into `self.candidates`.
+    fn collect_candidates(&mut self, ri: Vec3, range: f64) {
+        let (bounds, candidates) = (&self.face_bounds, &mut self.candidates);
+        candidates.clear();
+        self.face_grid.for_each_near(ri, range, |m| {
+            let fb = &bounds[m];
+            candidates.push(((fb.normal.dot(ri) - fb.plane_offset).abs(), m));
+        });
+    }
+
     /// An upper bound [m] of the k-th smallest distance from `ri` to a face within `range`: the
-    /// largest exact distance to the k faces whose planes are nearest (`+∞` with fewer than k
-    /// candidates; for an attacker inside a closed convex net the nearest plane is the nearest
+    /// largest exact distance to the k candidates whose planes are nearest (`+∞` with fewer than
+    /// k candidates; for an attacker inside a closed convex net the nearest plane is the nearest
     /// face's). Only prunes: a face farther than it is not among the k nearest,
     /// so the net term is unchanged, but the scan then computes few closest points
-    /// (`docs/performance.md`).
-    fn k_nearest_upper_bound(&self, view: &AttackerView<'_>, ri: Vec3, range: f64) -> f64 {
+    /// (`docs/performance.md`). The seeds' closest points (face bound, point, weights) are kept
+    /// in `seeds` for the scan to reuse (the same function of the same inputs).
+    fn k_nearest_upper_bound(
+        &self,
+        view: &AttackerView<'_>,
+        ri: Vec3,
+        seeds: &mut [SeedPoint; MAX_NET_FACES_CONSIDERED],
+    ) -> f64 {
         let k = self.params.raw.net_faces_considered;
-        let mut seeds = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
-        self.face_grid.for_each_near(ri, range, |m| {
-            let fb = &self.face_bounds[m];
-            let d2 = (fb.normal.dot(ri) - fb.plane_offset).abs();
+        let mut nearest = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
+        for &(plane, m) in &self.candidates {
             let mut slot = k;
-            while slot > 0 && seeds[slot - 1].0 > d2 {
+            while slot > 0 && nearest[slot - 1].0 > plane {
                 if slot < k {
-                    seeds[slot] = seeds[slot - 1];
+                    nearest[slot] = nearest[slot - 1];
                 }
                 slot -= 1;
             }
             if slot < k {
-                seeds[slot] = (d2, m);
+                nearest[slot] = (plane, m);
             }
-        });
-        seeds[..k]
+        }
+        nearest[..k]
             .iter()
-            .try_fold(0.0f64, |upper, &(_, m)| {
+            .zip(seeds.iter_mut())
+            .try_fold(0.0f64, |upper, (&(_, m), seed)| {
                 let face = view.net_faces[self.face_bounds.get(m)?.face];
                 let [a, b, c] = face_corners(view, face)?;
-                Some(upper.max(ri.distance(closest_point_on_triangle(ri, a, b, c).0)))
+                let (x, w) = closest_point_on_triangle(ri, a, b, c);
+                *seed = SeedPoint { bound: m, point: x, weights: w };
+                Some(upper.max(ri.distance(x)))
             })
             .unwrap_or(f64::INFINITY)
     }
 
     /// Repulsion of attacker `i` from the nearest attached faces through their closest points.
-    fn net_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
+    fn net_term(&mut self, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
         let k = self.params.raw.net_faces_considered;
         let range = self.net_range_m();
         // The k nearest (distance, β position, β velocity), sorted by distance.
         let mut best = [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED];
         let mut count = 0;
-        let upper = self.k_nearest_upper_bound(view, ri, range);
-        self.face_grid.for_each_near(ri, range, |m| {
+        self.collect_candidates(ri, range);
+        let mut seeds = [SeedPoint::NONE; MAX_NET_FACES_CONSIDERED];
+        let upper = self.k_nearest_upper_bound(view, ri, &mut seeds);
+        // The plane's lower bound first (no square root): beyond `upper` the face is beaten by k
+        // others (1e-9 relative and absolute slack for round-off), at or beyond the limit it fails.
+        let beaten = upper * (1.0 + 1e-9) + 1e-9;
+        for &(plane, m) in &self.candidates {
             let fb = &self.face_bounds[m];
-            // The plane's lower bound first (no square root): beyond `upper` the face is beaten by k
-            // others (1e-9 relative and absolute slack for round-off), at or beyond the limit it fails.
-            let plane = (fb.normal.dot(ri) - fb.plane_offset).abs();
             let limit = range.min(best[k - 1].0);
-            if plane > upper * (1.0 + 1e-9) + 1e-9
-                || plane >= limit
-                || ri.distance(fb.centre) - fb.radius >= limit
-            {
-                return;
+            if plane > beaten || plane >= limit || ri.distance(fb.centre) - fb.radius >= limit {
+                continue;
             }
             let face = view.net_faces[fb.face];
-            let Some([a, b, c]) = face_corners(view, face) else { return };
-            let (x, w) = closest_point_on_triangle(ri, a, b, c);
+            let Some([a, b, c]) = face_corners(view, face) else { continue };
+            let (x, w) = match seeds.iter().find(|s| s.bound == m) {
+                Some(seed) => (seed.point, seed.weights),
+                None => closest_point_on_triangle(ri, a, b, c),
+            };
             let d = ri.distance(x);
             if d >= range || d >= best[k - 1].0 {
-                return;
+                continue;
             }
             let v = |m: usize| view.defender_velocities_mps.get(m).copied().unwrap_or(Vec3::ZERO);
             let vx = w[0] * v(face[0]) + w[1] * v(face[1]) + w[2] * v(face[2]);
@@ -484,11 +508,24 @@ impl LeaderFollower {
             }
             best[slot] = (d, x, vx);
             count = (count + 1).min(k);
-        });
+        }
         best[..count]
             .iter()
             .fold(Vec3::ZERO, |acc, (_, x, vx)| acc + avoidance_accel(ri, vi, *x, *vx, &self.params.net))
     }
+}
+
+/// A closest point computed for the upper bound: the face bound's index (`usize::MAX`: none),
+/// the point [m; world] and its barycentric weights.
+#[derive(Debug, Clone, Copy)]
+struct SeedPoint {
+    bound: usize,
+    point: Vec3,
+    weights: [f64; 3],
+}
+
+impl SeedPoint {
+    const NONE: Self = Self { bound: usize::MAX, point: Vec3::ZERO, weights: [0.0; 3] };
 }
 
 /// A face's corner positions, `None` if an index is out of range.
