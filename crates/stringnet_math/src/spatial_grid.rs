@@ -1,6 +1,7 @@
 //! A uniform hash grid for neighbour queries within a radius (`docs/performance.md`, "Spatial
-//! grid"): every pairwise term with a cut-off (defender–defender avoidance, the closest-pair
-//! metric) costs O(N · neighbours) instead of O(N²) at large team sizes.
+//! grid"): every pairwise term with a cut-off (defender–defender avoidance) costs
+//! O(N · neighbours) instead of O(N²) at large team sizes; the closest-pair metric is a sweep
+//! along `x` ([`closest_pair_sq`]).
 //!
 //! Points are binned by their cell `⌊x / cell_m⌋` (per axis); cells are hashed into a table of a
 //! power-of-two size ≥ 2 N, so the grid needs no bounding box and stays small however far apart
@@ -154,41 +155,49 @@ impl SpatialGrid {
 }
 
 /// The smallest squared distance between two of `points_m` that is below `bound_sq` (`bound_sq`
-/// itself when no pair is closer): the closest-pair metric, through `grid` (rebuilt here with
-/// cells of `√bound_sq`) when `bound_sq` is finite and there are more than `brute_force_max`
-/// points, else by the brute-force double loop. Both give the same value (a minimum does not
-/// depend on the order).
+/// itself when no pair is closer): the closest-pair metric, by a sweep along `x`. `order` holds
+/// the point ids sorted by `x` (`f64::total_cmp`) and is kept between calls: sorted by insertion
+/// from the previous call's order, it costs O(N) for points that moved little (reset when the
+/// count changes). For each point the sweep stops at the first later point whose `dx²` is at
+/// least the current minimum: every later pair's squared distance is at least its `dx²` (a
+/// rounded sum of non-negative squares is at least each one, and `|dx|` grows along the sorted
+/// `x`), so it cannot lower the minimum. The result equals the brute-force double loop's
+/// `min` over every pair to the last bit (a minimum does not depend on the order; NaN distances
+/// are skipped by `f64::min` in both).
 ///
 /// ```
-/// use stringnet_math::{Vec3, spatial_grid::{SpatialGrid, closest_pair_sq}};
+/// use stringnet_math::{Vec3, spatial_grid::closest_pair_sq};
 /// let p = [Vec3::ZERO, Vec3::new(10.0, 0.0, 0.0), Vec3::new(0.0, 3.0, 0.0)];
-/// let mut grid = SpatialGrid::default();
-/// assert_eq!(closest_pair_sq(&p, f64::INFINITY, 0, &mut grid), 9.0);
-/// assert_eq!(closest_pair_sq(&p, 4.0, 0, &mut grid), 4.0);
+/// let mut order = Vec::new();
+/// assert_eq!(closest_pair_sq(&p, f64::INFINITY, &mut order), 9.0);
+/// assert_eq!(closest_pair_sq(&p, 4.0, &mut order), 4.0);
 /// ```
-pub fn closest_pair_sq(
-    points_m: &[Vec3],
-    bound_sq: f64,
-    brute_force_max: usize,
-    grid: &mut SpatialGrid,
-) -> f64 {
-    let mut closest_sq = bound_sq;
-    if points_m.len() <= brute_force_max || !bound_sq.is_finite() || bound_sq <= 0.0 {
-        for (j, a) in points_m.iter().enumerate() {
-            for b in &points_m[j + 1..] {
-                closest_sq = closest_sq.min(a.distance_squared(*b));
-            }
-        }
-        return closest_sq;
+pub fn closest_pair_sq(points_m: &[Vec3], bound_sq: f64, order: &mut Vec<usize>) -> f64 {
+    if order.len() != points_m.len() {
+        order.clear();
+        order.extend(0..points_m.len());
     }
-    let radius = bound_sq.sqrt();
-    grid.rebuild(points_m, radius);
-    for (j, a) in points_m.iter().enumerate() {
-        grid.for_each_within(*a, radius, |k, d2| {
-            if k > j {
-                closest_sq = closest_sq.min(d2);
+    for k in 1..order.len() {
+        let id = order[k];
+        let x = points_m[id].x;
+        let mut slot = k;
+        while slot > 0 && points_m[order[slot - 1]].x.total_cmp(&x).is_gt() {
+            order[slot] = order[slot - 1];
+            slot -= 1;
+        }
+        order[slot] = id;
+    }
+    let mut closest_sq = bound_sq;
+    for (k, &i) in order.iter().enumerate() {
+        let a = points_m[i];
+        for &j in &order[k + 1..] {
+            let b = points_m[j];
+            let dx = b.x - a.x;
+            if dx * dx >= closest_sq {
+                break;
             }
-        });
+            closest_sq = closest_sq.min(a.distance_squared(b));
+        }
     }
     closest_sq
 }
@@ -227,18 +236,39 @@ mod tests {
             }
         }
 
-        /// Claim: the closest-pair metric through the grid equals the brute-force double loop
-        /// to the last bit, for any bound.
+        /// Claim: the closest-pair sweep equals the brute-force double loop to the last bit, for
+        /// any bound, clustered points, duplicates and non-finite points, and with the order kept
+        /// from a call on other points.
         #[test]
         fn closest_pair_equals_brute_force(
-            points in prop::collection::vec(point(100.0), 2..150),
+            mut points in prop::collection::vec(point(100.0), 2..150),
+            clustered in prop::collection::vec(point(2.0), 0..20),
             bound in 0.1..50.0f64,
+            special in 0..4usize,
         ) {
-            let mut grid = SpatialGrid::default();
-            for bound_sq in [bound * bound, f64::INFINITY] {
-                let fast = closest_pair_sq(&points, bound_sq, 0, &mut grid);
-                let slow = closest_pair_sq(&points, bound_sq, usize::MAX, &mut grid);
-                prop_assert_eq!(fast.to_bits(), slow.to_bits());
+            points.extend(clustered);
+            let first = points[0];
+            points.push(first);
+            match special {
+                1 => points.push(Vec3::new(f64::NAN, 1.0, 2.0)),
+                2 => points.push(Vec3::new(1.0, f64::INFINITY, 0.0)),
+                3 => points.push(Vec3::new(-f64::NAN, 0.0, 0.0)),
+                _ => {}
+            }
+            let mut order = Vec::new();
+            for bound_sq in [bound * bound, f64::INFINITY, f64::NAN, 0.0] {
+                let mut brute = bound_sq;
+                for (j, a) in points.iter().enumerate() {
+                    for b in &points[j + 1..] {
+                        brute = brute.min(a.distance_squared(*b));
+                    }
+                }
+                let fast = closest_pair_sq(&points, bound_sq, &mut order);
+                prop_assert_eq!(fast.to_bits(), brute.to_bits());
+                // The order kept from a call on moved points still gives the same value.
+                let moved: Vec<Vec3> = points.iter().rev().map(|p| *p + Vec3::new(0.3, 0.0, 0.0)).collect();
+                closest_pair_sq(&moved, bound_sq, &mut order);
+                prop_assert_eq!(closest_pair_sq(&points, bound_sq, &mut order).to_bits(), brute.to_bits());
             }
         }
     }

@@ -1,12 +1,13 @@
 //! Reusable buffers of a step's pairwise terms (`docs/performance.md`, "Spatial grid"): the
-//! uniform hash grid, its neighbour ids and the defender–defender avoidance terms. Rebuildable at
+//! uniform hash grid, its neighbour ids, the defender–defender avoidance terms and the
+//! closest-pair sweep's order. Rebuildable at
 //! any time (not part of the state); allocation-free once warmed up.
 
 use stringnet_math::Vec3;
 use stringnet_math::avoidance::{AvoidanceParams, avoidance_accels_pairwise};
 use stringnet_math::spatial_grid::{SpatialGrid, closest_pair_sq};
 
-/// Up to this many defenders the pairwise terms use the double loop; above it, the grid
+/// Up to this many defenders the avoidance terms use the double loop; above it, the grid
 /// (measured by callgrind over the first seconds of the large scenarios: the grid costs more at
 /// 100 defenders, 5 % less at 200; `docs/performance.md`).
 pub const BRUTE_FORCE_MAX_AGENTS: usize = 150;
@@ -17,6 +18,8 @@ pub struct PairwiseScratch {
     grid: SpatialGrid,
     neighbours: Vec<usize>,
     avoidance_mps2: Vec<Vec3>,
+    /// Defender ids sorted by `x`, kept between steps for the closest-pair sweep.
+    closest_pair_order: Vec<usize>,
 }
 
 impl PairwiseScratch {
@@ -43,6 +46,6 @@ impl PairwiseScratch {
     /// The smallest squared distance between two of `positions_m` below `bound_sq`, else
     /// `bound_sq` (`stringnet_math::spatial_grid::closest_pair_sq`).
     pub fn closest_pair_sq(&mut self, positions_m: &[Vec3], bound_sq: f64) -> f64 {
-        closest_pair_sq(positions_m, bound_sq, BRUTE_FORCE_MAX_AGENTS, &mut self.grid)
+        closest_pair_sq(positions_m, bound_sq, &mut self.closest_pair_order)
     }
 }

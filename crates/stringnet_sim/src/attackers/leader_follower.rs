@@ -285,6 +285,8 @@ pub struct LeaderFollower {
     face_grid: SphereGrid,
     /// Scratch of [`Self::net_term`]: (plane distance [m], face bound index) per candidate face.
     candidates: Vec<(f64, usize)>,
+    /// Scratch of [`Self::formation_terms`]: each attacker's formation term [m/s²; world].
+    formation_mps2: Vec<Vec3>,
 }
 
 impl LeaderFollower {
@@ -329,6 +331,7 @@ impl LeaderFollower {
             face_spheres: Vec::new(),
             face_grid: SphereGrid::default(),
             candidates: Vec::new(),
+            formation_mps2: Vec::new(),
         }
     }
 
@@ -348,25 +351,44 @@ impl LeaderFollower {
         -(p.follower_position_gain * (ri - r0 - offset) + p.follower_velocity_gain * (vi - v0)) + ff
     }
 
-    /// Formation cohesion/separation and velocity consensus of attacker `i`.
-    fn formation_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
-        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
-        // Links are sorted by `other` (built in index order): walk them with a cursor.
-        let links = self.links.get(i).map_or(&[][..], Vec::as_slice);
-        let mut next = links.iter().peekable();
-        let mut u = Vec3::ZERO;
-        for (j, (rj, vj)) in view.positions_m.iter().zip(view.velocities_mps).enumerate() {
-            if j == i {
-                continue;
+    /// Formation cohesion/separation and velocity consensus of every attacker, into
+    /// `self.formation_mps2` (by attacker id): each pair once. `u_p(j, i)` is `−u_p(i, j)` to the
+    /// last bit (every operation is odd in `r_i − r_j` and `v_i − v_j`; a link's term is built
+    /// from the symmetric initial distance, so both ends hold the same one), and attacker `i`
+    /// accumulates its terms in ascending `j`, each the avoidance term then the consensus term:
+    /// the per-attacker sum's order, so the result is that sum bit for bit (the property test
+    /// `pairwise_formation_equals_per_attacker_sum`).
+    fn formation_terms(&mut self, view: &AttackerView<'_>) {
+        let (positions, velocities) = (view.positions_m, view.velocities_mps);
+        let n = positions.len().min(velocities.len());
+        let consensus = self.params.raw.formation_velocity_gain;
+        let out = &mut self.formation_mps2;
+        out.clear();
+        out.resize(n, Vec3::ZERO);
+        for i in 0..n {
+            let (ri, vi) = (positions[i], velocities[i]);
+            // Links are sorted by `other` (built in index order): walk them with a cursor.
+            let links = self.links.get(i).map_or(&[][..], Vec::as_slice);
+            let mut next = links.iter().skip_while(|l| l.other <= i).peekable();
+            let (head, tail) = out.split_at_mut(i + 1);
+            let mut u = head[i];
+            for (k, out_j) in tail.iter_mut().enumerate() {
+                let j = i + 1 + k;
+                let (rj, vj) = (positions[j], velocities[j]);
+                if let Some(link) = next.next_if(|l| l.other == j) {
+                    let a = avoidance_accel(ri, vi, rj, vj, &link.term);
+                    u += a;
+                    u -= consensus * (vi - vj);
+                    *out_j -= a;
+                    *out_j -= consensus * (vj - vi);
+                } else {
+                    let a = avoidance_accel(ri, vi, rj, vj, &self.params.separation);
+                    u += a;
+                    *out_j -= a;
+                }
             }
-            if let Some(link) = next.next_if(|l| l.other == j) {
-                u += avoidance_accel(ri, vi, *rj, *vj, &link.term);
-                u -= self.params.raw.formation_velocity_gain * (vi - *vj);
-            } else {
-                u += avoidance_accel(ri, vi, *rj, *vj, &self.params.separation);
-            }
+            head[i] = u;
         }
-        u
     }
 
     /// Repulsion of attacker `i` from the defenders it senses.
@@ -541,10 +563,11 @@ impl AttackerPolicy for LeaderFollower {
             return;
         }
         self.build_face_bounds(view);
+        self.formation_terms(view);
         let (cd, u_max) = (self.limits.drag_coeff(), self.limits.max_accel_mps2());
         for (i, u_out) in out.iter_mut().enumerate().take(n) {
             let u = self.goal_term(view, i)
-                + self.formation_term(view, i)
+                + self.formation_mps2[i]
                 + self.defender_term(view, i)
                 + self.net_term(view, i)
                 - drag_accel(view.velocities_mps[i], cd);
@@ -659,6 +682,28 @@ mod tests {
         assert_eq!(u[0], Vec3::ZERO);
     }
 
+    /// The formation term of attacker `i` by its own sum over every other attacker (the form
+    /// [`LeaderFollower::formation_terms`] reproduces pair by pair).
+    fn formation_term_per_attacker(pol: &LeaderFollower, view: &AttackerView<'_>, i: usize) -> Vec3 {
+        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
+        // Links are sorted by `other` (built in index order): walk them with a cursor.
+        let links = pol.links.get(i).map_or(&[][..], Vec::as_slice);
+        let mut next = links.iter().peekable();
+        let mut u = Vec3::ZERO;
+        for (j, (rj, vj)) in view.positions_m.iter().zip(view.velocities_mps).enumerate() {
+            if j == i {
+                continue;
+            }
+            if let Some(link) = next.next_if(|l| l.other == j) {
+                u += avoidance_accel(ri, vi, *rj, *vj, &link.term);
+                u -= pol.params.raw.formation_velocity_gain * (vi - *vj);
+            } else {
+                u += avoidance_accel(ri, vi, *rj, *vj, &pol.params.separation);
+            }
+        }
+        u
+    }
+
     /// The net term by brute force: every face's closest point, the k nearest within reach.
     fn net_term_brute_force(pol: &LeaderFollower, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
@@ -681,6 +726,31 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        /// Claim (each pair once is exact): the pairwise formation terms equal every attacker's own
+        /// sum over the others bit for bit, for swarms whose neighbour graph links some pairs and
+        /// not others, moved and at any velocities (coincident attackers included).
+        #[test]
+        fn pairwise_formation_equals_per_attacker_sum(
+            initial in proptest::collection::vec((-60.0..60.0f64, -60.0..60.0f64, -60.0..60.0f64), 1..24),
+            moves in proptest::collection::vec((-30.0..30.0f64, -30.0..30.0f64, -30.0..30.0f64), 24),
+            speeds in proptest::collection::vec((-8.0..8.0f64, -8.0..8.0f64, -8.0..8.0f64), 24),
+        ) {
+            let v3 = |(x, y, z): (f64, f64, f64)| Vec3::new(x, y, z);
+            let r0: Vec<Vec3> = initial.iter().copied().map(v3).collect();
+            let mut r: Vec<Vec3> = r0.iter().zip(&moves).map(|(p, d)| *p + v3(*d)).collect();
+            if r.len() > 2 {
+                r[2] = r[1];
+            }
+            let v: Vec<Vec3> = speeds.iter().copied().map(v3).take(r.len()).collect();
+            let mut pol = LeaderFollower::new(&LeaderFollowerParams::default().check().unwrap(), limits(), &r0);
+            let view = view(&r, &v, &[], &[], &[], false);
+            pol.formation_terms(&view);
+            for i in 0..r.len() {
+                let slow = formation_term_per_attacker(&pol, &view, i);
+                proptest::prop_assert_eq!(pol.formation_mps2[i].to_array().map(f64::to_bits), slow.to_array().map(f64::to_bits), "attacker {}", i);
+            }
+        }
+
         /// Claim (culling is exact): with faces culled by the swarm box, the grid and the distance
         /// bounds, the net term equals the brute-force k-nearest-faces sum, for a net near the
         /// swarm (in and out of reach) plus a second net far away, each attacker on its own.
