@@ -203,6 +203,13 @@ impl NetContactResolver {
         }
         self.path_boxes.clear();
         self.path_boxes.extend(before_m.iter().zip(after_m).map(|(p0, p1)| (p0.min(*p1), p0.max(*p1))));
+        // The union of the (finite) path boxes: a face box that misses it misses every path box,
+        // so most faces cost one box test instead of one per attacker.
+        let (mut all_lo, mut all_hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+        for (p_lo, p_hi) in &self.path_boxes {
+            all_lo = all_lo.min(*p_lo);
+            all_hi = all_hi.max(*p_hi);
+        }
         let skin = self.params.skin_m;
         net.faces.iter().any(|face| {
             let Some(([a0, b0, c0], [a1, b1, c1])) = face_corners(net, *face) else { return false };
@@ -211,7 +218,8 @@ impl NetContactResolver {
             let margin =
                 skin + 1e-6 * (hi - lo).max_element() + 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
             let (lo, hi) = (lo - Vec3::splat(margin), hi + Vec3::splat(margin));
-            self.path_boxes.iter().any(|(p_lo, p_hi)| !(p_lo.cmpgt(hi).any() || p_hi.cmplt(lo).any()))
+            !(all_lo.cmpgt(hi).any() || all_hi.cmplt(lo).any())
+                && self.path_boxes.iter().any(|(p_lo, p_hi)| !(p_lo.cmpgt(hi).any() || p_hi.cmplt(lo).any()))
         })
     }
 
@@ -654,6 +662,55 @@ mod tests {
                 }
             }
             prop_assert!(resolver.faces.len() < faces.len() / 4, "{} of {} faces kept", resolver.faces.len(), faces.len());
+        }
+    }
+
+    /// The face-box test with every path box tested against every face box.
+    fn face_box_meets_a_path_per_pair(net: &NetStep<'_>, before_m: &[Vec3], after_m: &[Vec3], skin: f64) -> bool {
+        if before_m.iter().chain(after_m).any(|p| !p.is_finite()) {
+            return true;
+        }
+        net.faces.iter().any(|face| {
+            let Some(([a0, b0, c0], [a1, b1, c1])) = face_corners(net, *face) else { return false };
+            let lo = a0.min(b0).min(c0).min(a1.min(b1).min(c1));
+            let hi = a0.max(b0).max(c0).max(a1.max(b1).max(c1));
+            let margin =
+                skin + 1e-6 * (hi - lo).max_element() + 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
+            let (lo, hi) = (lo - Vec3::splat(margin), hi + Vec3::splat(margin));
+            before_m.iter().zip(after_m).any(|(p0, p1)| {
+                let (p_lo, p_hi) = (p0.min(*p1), p0.max(*p1));
+                !(p_lo.cmpgt(hi).any() || p_hi.cmplt(lo).any())
+            })
+        })
+    }
+
+    proptest! {
+        /// Claim (the union box only culls): the face-box test with the paths' union box first
+        /// decides as the test of every path box against every face box, for nets near and far
+        /// from the attackers, corners out of range and a NaN corner.
+        #[test]
+        fn union_box_decides_as_every_path_box(
+            moves in prop::collection::vec(small_vec(3.0), 20),
+            shift in small_vec(80.0),
+            attackers in prop::collection::vec((small_vec(75.0), small_vec(4.0)), 1..6),
+            special in 0..3usize,
+        ) {
+            let (c0, mut faces) = sphere_net();
+            let c0: Vec<Vec3> = c0.iter().map(|c| *c + shift).collect();
+            let mut c1: Vec<Vec3> = c0.iter().zip(&moves).map(|(c, d)| *c + *d).collect();
+            match special {
+                1 => c1[3] = Vec3::new(f64::NAN, 0.0, 0.0),
+                2 => faces.push([0, 1, 25]),
+                _ => {}
+            }
+            let cv = vec![Vec3::ZERO; c1.len()];
+            let net = NetStep { corners_before_m: &c0, corners_after_m: &c1, corner_velocities_after_mps: &cv, faces: &faces };
+            let before: Vec<Vec3> = attackers.iter().map(|(p, _)| *p).collect();
+            let after: Vec<Vec3> = attackers.iter().map(|(p, d)| *p + *d).collect();
+            let mut resolver = NetContactResolver::new(NetContactParams::default());
+            let fast = resolver.some_face_box_meets_a_path(&net, &before, &after);
+            let slow = face_box_meets_a_path_per_pair(&net, &before, &after, NetContactParams::default().skin_m());
+            prop_assert_eq!(fast, slow);
         }
     }
 
