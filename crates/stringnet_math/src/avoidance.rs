@@ -114,7 +114,14 @@ impl PotentialShape {
     fn from_ordered(lower_singular_m: f64, desired_m: f64, upper_singular_m: f64) -> Self {
         let w1 = (desired_m - lower_singular_m) / (upper_singular_m - desired_m);
         let w2 = w1 * upper_singular_m;
-        Self { lower_singular_m, desired_m, upper_singular_m, w1, w2, w2_minus_w1_w0: w2 - w1 * lower_singular_m }
+        Self {
+            lower_singular_m,
+            desired_m,
+            upper_singular_m,
+            w1,
+            w2,
+            w2_minus_w1_w0: w2 - w1 * lower_singular_m,
+        }
     }
 
     /// `w0 = R̲^∞`, m.

@@ -666,7 +666,12 @@ mod tests {
     }
 
     /// The face-box test with every path box tested against every face box.
-    fn face_box_meets_a_path_per_pair(net: &NetStep<'_>, before_m: &[Vec3], after_m: &[Vec3], skin: f64) -> bool {
+    fn face_box_meets_a_path_per_pair(
+        net: &NetStep<'_>,
+        before_m: &[Vec3],
+        after_m: &[Vec3],
+        skin: f64,
+    ) -> bool {
         if before_m.iter().chain(after_m).any(|p| !p.is_finite()) {
             return true;
         }
