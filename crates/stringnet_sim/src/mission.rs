@@ -1121,7 +1121,7 @@ impl Mission {
         for a in &self.world.defenders {
             m.max_defender_speed_mps = m.max_defender_speed_mps.max(a.velocity_mps.length());
         }
-        // The closest pair so far bounds the search (the grid's radius above the brute-force size).
+        // The closest pair so far bounds the sweep.
         let positions = &mut self.scratch.defender_positions;
         positions.clear();
         positions.extend(self.world.defenders.iter().map(|d| d.position_m));
