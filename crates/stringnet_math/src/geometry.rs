@@ -419,12 +419,13 @@ pub fn point_inside_closed_net(p: Vec3, vertices: &[Vec3], faces: &[[usize; 3]])
 /// spheres are not binned: a query scans them all with the exact sphere–ball test (cheaper than
 /// rebuilding a grid every step for a 36-face net).
 ///
-/// [`SphereGrid::for_each_near`] visits a superset of the spheres that intersect the query ball:
-/// with the grid, every sphere whose centre lies in a cell touched by the ball grown by the
-/// largest sphere radius; with the scan, exactly the spheres that intersect it. Cost per query
-/// with the grid: the cells touched (≤ 27 when the grown radius is at most one cell) plus the
-/// items in them, independent of how many spheres are farther away; with the scan, at most 64
-/// distance tests.
+/// [`SphereGrid::for_each_near`] visits exactly the spheres that intersect the query ball (the
+/// sphere–ball test `|c − p|² ≤ (r + r_c)²`), in both modes: with the grid, it tests the spheres
+/// whose centre lies in a cell touched by the ball grown by the largest sphere radius (stored
+/// with their centre and radius in cell order, so the test reads them contiguously); with the
+/// scan, all of them. Cost per query with the grid: the cells touched (≤ 27 when the grown radius
+/// is at most one cell) plus the items in them, independent of how many spheres are farther away;
+/// with the scan, at most 64 distance tests.
 ///
 /// ```
 /// use stringnet_math::{Vec3, geometry::SphereGrid};
@@ -443,7 +444,8 @@ pub struct SphereGrid {
     dims: [usize; 3],
     max_radius_m: f64,
     starts: Vec<u32>,
-    items: Vec<u32>,
+    /// The binned spheres in cell order: (centre, radius, index).
+    items: Vec<(Vec3, f64, u32)>,
     cell_of: Vec<u32>,
     /// For a few spheres a linear scan beats the grid: (centre, radius, index) of the valid ones.
     few: Vec<(Vec3, f64, u32)>,
@@ -512,14 +514,15 @@ impl SphereGrid {
         for k in 0..total {
             self.starts[k + 1] += self.starts[k];
         }
-        self.items.resize(self.starts[total] as usize, 0);
+        self.items.resize(self.starts[total] as usize, (Vec3::ZERO, 0.0, 0));
         // Fill each cell from its end backwards, using `starts[k + 1]` (the end of cell k) as the
         // cursor: afterwards `starts[k + 1]` holds the first item of cell k; shift back by one.
         for (i, cell_index) in self.cell_of.iter().enumerate().rev() {
             if *cell_index != u32::MAX {
                 let slot = &mut self.starts[*cell_index as usize + 1];
                 *slot -= 1;
-                self.items[*slot as usize] = i as u32;
+                let (c, r) = spheres[i];
+                self.items[*slot as usize] = (c, r, i as u32);
             }
         }
         self.starts.copy_within(1.., 0);
@@ -543,16 +546,15 @@ impl SphereGrid {
         self.max_radius_m
     }
 
-    /// Call `f(i)` for every sphere `i` that may intersect the ball of radius `radius_m` around `p`
-    /// (a superset; each candidate once).
+    /// Call `f(i)` for every sphere `i` that intersects the closed ball of radius `radius_m`
+    /// around `p` (`|c_i − p|² ≤ (radius_m + r_i)²`; each once).
     pub fn for_each_near(&self, p: Vec3, radius_m: f64, mut f: impl FnMut(usize)) {
         if !p.is_finite() {
             return;
         }
         let radius_m = radius_m.max(0.0);
         for (c, r, i) in &self.few {
-            let reach = radius_m + r;
-            if c.distance_squared(p) <= reach * reach {
+            if ball_meets_sphere(p, radius_m, *c, *r) {
                 f(*i as usize);
             }
         }
@@ -574,12 +576,21 @@ impl SphereGrid {
                     continue;
                 }
                 let (a, b) = (self.starts[row + x0 as usize], self.starts[row + x1 as usize + 1]);
-                for item in &self.items[a as usize..b as usize] {
-                    f(*item as usize);
+                for (c, r, i) in &self.items[a as usize..b as usize] {
+                    if ball_meets_sphere(p, radius_m, *c, *r) {
+                        f(*i as usize);
+                    }
                 }
             }
         }
     }
+}
+
+/// The exact sphere–ball test of [`SphereGrid::for_each_near`]: `|c − p|² ≤ (radius_m + r)²`.
+#[inline]
+fn ball_meets_sphere(p: Vec3, radius_m: f64, c: Vec3, r: f64) -> bool {
+    let reach = radius_m + r;
+    c.distance_squared(p) <= reach * reach
 }
 
 #[cfg(test)]
@@ -757,7 +768,7 @@ mod tests {
 
     proptest! {
         #[test]
-        fn sphere_grid_reports_every_sphere_within_reach(
+        fn sphere_grid_reports_exactly_the_spheres_within_reach(
             spheres in prop::collection::vec((vec3(200.0), 0.0..30.0f64), 0..300),
             queries in prop::collection::vec((vec3(250.0), 0.0..80.0f64), 1..20),
             cell in 1.0..120.0f64,
@@ -768,10 +779,8 @@ mod tests {
                 let mut seen = vec![0u32; spheres.len()];
                 grid.for_each_near(p, r, |i| seen[i] += 1);
                 for (i, (c, rad)) in spheres.iter().enumerate() {
-                    prop_assert!(seen[i] <= 1, "reported twice");
-                    if c.distance(p) <= r + rad {
-                        prop_assert_eq!(seen[i], 1, "missed sphere {} at {}", i, c);
-                    }
+                    let intersects = c.distance_squared(p) <= (r + rad) * (r + rad);
+                    prop_assert_eq!(seen[i], u32::from(intersects), "sphere {} at {}", i, c);
                 }
             }
         }

@@ -361,12 +361,10 @@ impl NetContactResolver {
         let mut best: Option<(usize, MovingCrossing)> = None;
         let travel = p0.distance(p1);
         let margin = 1e-9 * (1.0 + p0.length());
+        // The grid reports exactly the faces whose sphere overlaps the path's (`seg_r ≥ 0`).
         self.grid.for_each_near(seg_c, seg_r, |m| {
             let fc = &self.faces[m];
             let f = fc.face;
-            if seg_c.distance_squared(fc.centre) > (seg_r + fc.radius) * (seg_r + fc.radius) {
-                return;
-            }
             // Every point of the face moves at most `max_disp` and the attacker `travel` over the
             // step, so a start farther than their sum from the face's plane cannot reach it.
             if (fc.normal.dot(p0) - fc.plane_offset).abs() > travel + fc.max_disp + margin {
