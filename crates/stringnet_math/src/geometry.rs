@@ -553,11 +553,13 @@ impl SphereGrid {
             return;
         }
         let radius_m = radius_m.max(0.0);
-        for (c, r, i) in &self.few {
-            if ball_meets_sphere(p, radius_m, *c, *r) {
+        let mut test = |(c, r, i): &(Vec3, f64, u32)| {
+            let reach = radius_m + r;
+            if c.distance_squared(p) <= reach * reach {
                 f(*i as usize);
             }
-        }
+        };
+        self.few.iter().for_each(&mut test);
         if self.dims[0] == 0 {
             return;
         }
@@ -576,21 +578,10 @@ impl SphereGrid {
                     continue;
                 }
                 let (a, b) = (self.starts[row + x0 as usize], self.starts[row + x1 as usize + 1]);
-                for (c, r, i) in &self.items[a as usize..b as usize] {
-                    if ball_meets_sphere(p, radius_m, *c, *r) {
-                        f(*i as usize);
-                    }
-                }
+                self.items[a as usize..b as usize].iter().for_each(&mut test);
             }
         }
     }
-}
-
-/// The exact sphere–ball test of [`SphereGrid::for_each_near`]: `|c − p|² ≤ (radius_m + r)²`.
-#[inline]
-fn ball_meets_sphere(p: Vec3, radius_m: f64, c: Vec3, r: f64) -> bool {
-    let reach = radius_m + r;
-    c.distance_squared(p) <= reach * reach
 }
 
 #[cfg(test)]
