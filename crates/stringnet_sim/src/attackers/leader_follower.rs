@@ -283,6 +283,10 @@ pub struct LeaderFollower {
     face_bounds: Vec<FaceBound>,
     face_spheres: Vec<(Vec3, f64)>,
     face_grid: SphereGrid,
+    /// Scratch of [`Self::net_term`]: (plane distance [m], face bound index) per candidate face.
+    candidates: Vec<(f64, usize)>,
+    /// Scratch of [`Self::formation_terms`]: each attacker's formation term [m/s²; world].
+    formation_mps2: Vec<Vec3>,
 }
 
 impl LeaderFollower {
@@ -326,6 +330,8 @@ impl LeaderFollower {
             face_bounds: Vec::new(),
             face_spheres: Vec::new(),
             face_grid: SphereGrid::default(),
+            candidates: Vec::new(),
+            formation_mps2: Vec::new(),
         }
     }
 
@@ -345,25 +351,44 @@ impl LeaderFollower {
         -(p.follower_position_gain * (ri - r0 - offset) + p.follower_velocity_gain * (vi - v0)) + ff
     }
 
-    /// Formation cohesion/separation and velocity consensus of attacker `i`.
-    fn formation_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
-        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
-        // Links are sorted by `other` (built in index order): walk them with a cursor.
-        let links = self.links.get(i).map_or(&[][..], Vec::as_slice);
-        let mut next = links.iter().peekable();
-        let mut u = Vec3::ZERO;
-        for (j, (rj, vj)) in view.positions_m.iter().zip(view.velocities_mps).enumerate() {
-            if j == i {
-                continue;
+    /// Formation cohesion/separation and velocity consensus of every attacker, into
+    /// `self.formation_mps2` (by attacker id): each pair once. `u_p(j, i)` is `−u_p(i, j)` to the
+    /// last bit (every operation is odd in `r_i − r_j` and `v_i − v_j`; a link's term is built
+    /// from the symmetric initial distance, so both ends hold the same one), and attacker `i`
+    /// accumulates its terms in ascending `j`, each the avoidance term then the consensus term:
+    /// the per-attacker sum's order, so the result is that sum bit for bit (the property test
+    /// `pairwise_formation_equals_per_attacker_sum`).
+    fn formation_terms(&mut self, view: &AttackerView<'_>) {
+        let (positions, velocities) = (view.positions_m, view.velocities_mps);
+        let n = positions.len().min(velocities.len());
+        let consensus = self.params.raw.formation_velocity_gain;
+        let out = &mut self.formation_mps2;
+        out.clear();
+        out.resize(n, Vec3::ZERO);
+        for i in 0..n {
+            let (ri, vi) = (positions[i], velocities[i]);
+            // Links are sorted by `other` (built in index order): walk them with a cursor.
+            let links = self.links.get(i).map_or(&[][..], Vec::as_slice);
+            let mut next = links.iter().skip_while(|l| l.other <= i).peekable();
+            let (head, tail) = out.split_at_mut(i + 1);
+            let mut u = head[i];
+            for (k, out_j) in tail.iter_mut().enumerate() {
+                let j = i + 1 + k;
+                let (rj, vj) = (positions[j], velocities[j]);
+                if let Some(link) = next.next_if(|l| l.other == j) {
+                    let a = avoidance_accel(ri, vi, rj, vj, &link.term);
+                    u += a;
+                    u -= consensus * (vi - vj);
+                    *out_j -= a;
+                    *out_j -= consensus * (vj - vi);
+                } else {
+                    let a = avoidance_accel(ri, vi, rj, vj, &self.params.separation);
+                    u += a;
+                    *out_j -= a;
+                }
             }
-            if let Some(link) = next.next_if(|l| l.other == j) {
-                u += avoidance_accel(ri, vi, *rj, *vj, &link.term);
-                u -= self.params.raw.formation_velocity_gain * (vi - *vj);
-            } else {
-                u += avoidance_accel(ri, vi, *rj, *vj, &self.params.separation);
-            }
+            head[i] = u;
         }
-        u
     }
 
     /// Repulsion of attacker `i` from the defenders it senses.
@@ -414,66 +439,87 @@ impl LeaderFollower {
         self.face_grid.rebuild(&self.face_spheres, (2.0 * max_radius).max(1.0));
     }
 
+    /// The candidate faces of attacker position `ri` for a reach of `range`, in the grid's
+    /// visiting order, each with its plane distance `|n̂ · ri − plane_offset|` (the lower bound
+    /// both passes of [`Self::net_term`] test, evaluated once), into `self.candidates`.
+    fn collect_candidates(&mut self, ri: Vec3, range: f64) {
+        let (bounds, candidates) = (&self.face_bounds, &mut self.candidates);
+        candidates.clear();
+        self.face_grid.for_each_near(ri, range, |m| {
+            let fb = &bounds[m];
+            candidates.push(((fb.normal.dot(ri) - fb.plane_offset).abs(), m));
+        });
+    }
+
     /// An upper bound [m] of the k-th smallest distance from `ri` to a face within `range`: the
-    /// largest exact distance to the k faces whose planes are nearest (`+∞` with fewer than k
-    /// candidates; for an attacker inside a closed convex net the nearest plane is the nearest
+    /// largest exact distance to the k candidates whose planes are nearest (`+∞` with fewer than
+    /// k candidates; for an attacker inside a closed convex net the nearest plane is the nearest
     /// face's). Only prunes: a face farther than it is not among the k nearest,
     /// so the net term is unchanged, but the scan then computes few closest points
-    /// (`docs/performance.md`).
-    fn k_nearest_upper_bound(&self, view: &AttackerView<'_>, ri: Vec3, range: f64) -> f64 {
+    /// (`docs/performance.md`). The seeds' closest points (face bound, point, weights) are kept
+    /// in `seeds` for the scan to reuse (the same function of the same inputs).
+    fn k_nearest_upper_bound(
+        &self,
+        view: &AttackerView<'_>,
+        ri: Vec3,
+        seeds: &mut [SeedPoint; MAX_NET_FACES_CONSIDERED],
+    ) -> f64 {
         let k = self.params.raw.net_faces_considered;
-        let mut seeds = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
-        self.face_grid.for_each_near(ri, range, |m| {
-            let fb = &self.face_bounds[m];
-            let d2 = (fb.normal.dot(ri) - fb.plane_offset).abs();
+        let mut nearest = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
+        for &(plane, m) in &self.candidates {
             let mut slot = k;
-            while slot > 0 && seeds[slot - 1].0 > d2 {
+            while slot > 0 && nearest[slot - 1].0 > plane {
                 if slot < k {
-                    seeds[slot] = seeds[slot - 1];
+                    nearest[slot] = nearest[slot - 1];
                 }
                 slot -= 1;
             }
             if slot < k {
-                seeds[slot] = (d2, m);
+                nearest[slot] = (plane, m);
             }
-        });
-        seeds[..k]
+        }
+        nearest[..k]
             .iter()
-            .try_fold(0.0f64, |upper, &(_, m)| {
+            .zip(seeds.iter_mut())
+            .try_fold(0.0f64, |upper, (&(_, m), seed)| {
                 let face = view.net_faces[self.face_bounds.get(m)?.face];
                 let [a, b, c] = face_corners(view, face)?;
-                Some(upper.max(ri.distance(closest_point_on_triangle(ri, a, b, c).0)))
+                let (x, w) = closest_point_on_triangle(ri, a, b, c);
+                *seed = SeedPoint { bound: m, point: x, weights: w };
+                Some(upper.max(ri.distance(x)))
             })
             .unwrap_or(f64::INFINITY)
     }
 
     /// Repulsion of attacker `i` from the nearest attached faces through their closest points.
-    fn net_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
+    fn net_term(&mut self, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
         let k = self.params.raw.net_faces_considered;
         let range = self.net_range_m();
         // The k nearest (distance, β position, β velocity), sorted by distance.
         let mut best = [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED];
         let mut count = 0;
-        let upper = self.k_nearest_upper_bound(view, ri, range);
-        self.face_grid.for_each_near(ri, range, |m| {
+        self.collect_candidates(ri, range);
+        let mut seeds = [SeedPoint::NONE; MAX_NET_FACES_CONSIDERED];
+        let upper = self.k_nearest_upper_bound(view, ri, &mut seeds);
+        // The plane's lower bound first (no square root): beyond `upper` the face is beaten by k
+        // others (1e-9 relative and absolute slack for round-off), at or beyond the limit it fails.
+        let beaten = upper * (1.0 + 1e-9) + 1e-9;
+        for &(plane, m) in &self.candidates {
             let fb = &self.face_bounds[m];
-            // The plane's lower bound first (no square root): beyond `upper` the face is beaten by k
-            // others (1e-9 relative and absolute slack for round-off), at or beyond the limit it fails.
-            let plane = (fb.normal.dot(ri) - fb.plane_offset).abs();
             let limit = range.min(best[k - 1].0);
-            if plane > upper * (1.0 + 1e-9) + 1e-9
-                || plane >= limit
-                || ri.distance(fb.centre) - fb.radius >= limit
-            {
-                return;
+            if plane > beaten || plane >= limit || ri.distance(fb.centre) - fb.radius >= limit {
+                continue;
             }
             let face = view.net_faces[fb.face];
-            let Some([a, b, c]) = face_corners(view, face) else { return };
-            let (x, w) = closest_point_on_triangle(ri, a, b, c);
+            let Some([a, b, c]) = face_corners(view, face) else { continue };
+            let (x, w) = match seeds.iter().find(|s| s.bound == m) {
+                Some(seed) => (seed.point, seed.weights),
+                None => closest_point_on_triangle(ri, a, b, c),
+            };
             let d = ri.distance(x);
             if d >= range || d >= best[k - 1].0 {
-                return;
+                continue;
             }
             let v = |m: usize| view.defender_velocities_mps.get(m).copied().unwrap_or(Vec3::ZERO);
             let vx = w[0] * v(face[0]) + w[1] * v(face[1]) + w[2] * v(face[2]);
@@ -484,11 +530,24 @@ impl LeaderFollower {
             }
             best[slot] = (d, x, vx);
             count = (count + 1).min(k);
-        });
+        }
         best[..count]
             .iter()
             .fold(Vec3::ZERO, |acc, (_, x, vx)| acc + avoidance_accel(ri, vi, *x, *vx, &self.params.net))
     }
+}
+
+/// A closest point computed for the upper bound: the face bound's index (`usize::MAX`: none),
+/// the point [m; world] and its barycentric weights.
+#[derive(Debug, Clone, Copy)]
+struct SeedPoint {
+    bound: usize,
+    point: Vec3,
+    weights: [f64; 3],
+}
+
+impl SeedPoint {
+    const NONE: Self = Self { bound: usize::MAX, point: Vec3::ZERO, weights: [0.0; 3] };
 }
 
 /// A face's corner positions, `None` if an index is out of range.
@@ -504,10 +563,11 @@ impl AttackerPolicy for LeaderFollower {
             return;
         }
         self.build_face_bounds(view);
+        self.formation_terms(view);
         let (cd, u_max) = (self.limits.drag_coeff(), self.limits.max_accel_mps2());
         for (i, u_out) in out.iter_mut().enumerate().take(n) {
             let u = self.goal_term(view, i)
-                + self.formation_term(view, i)
+                + self.formation_mps2[i]
                 + self.defender_term(view, i)
                 + self.net_term(view, i)
                 - drag_accel(view.velocities_mps[i], cd);
@@ -622,6 +682,28 @@ mod tests {
         assert_eq!(u[0], Vec3::ZERO);
     }
 
+    /// The formation term of attacker `i` by its own sum over every other attacker (the form
+    /// [`LeaderFollower::formation_terms`] reproduces pair by pair).
+    fn formation_term_per_attacker(pol: &LeaderFollower, view: &AttackerView<'_>, i: usize) -> Vec3 {
+        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
+        // Links are sorted by `other` (built in index order): walk them with a cursor.
+        let links = pol.links.get(i).map_or(&[][..], Vec::as_slice);
+        let mut next = links.iter().peekable();
+        let mut u = Vec3::ZERO;
+        for (j, (rj, vj)) in view.positions_m.iter().zip(view.velocities_mps).enumerate() {
+            if j == i {
+                continue;
+            }
+            if let Some(link) = next.next_if(|l| l.other == j) {
+                u += avoidance_accel(ri, vi, *rj, *vj, &link.term);
+                u -= pol.params.raw.formation_velocity_gain * (vi - *vj);
+            } else {
+                u += avoidance_accel(ri, vi, *rj, *vj, &pol.params.separation);
+            }
+        }
+        u
+    }
+
     /// The net term by brute force: every face's closest point, the k nearest within reach.
     fn net_term_brute_force(pol: &LeaderFollower, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
@@ -644,6 +726,31 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        /// Claim (each pair once is exact): the pairwise formation terms equal every attacker's own
+        /// sum over the others bit for bit, for swarms whose neighbour graph links some pairs and
+        /// not others, moved and at any velocities (coincident attackers included).
+        #[test]
+        fn pairwise_formation_equals_per_attacker_sum(
+            initial in proptest::collection::vec((-60.0..60.0f64, -60.0..60.0f64, -60.0..60.0f64), 1..24),
+            moves in proptest::collection::vec((-30.0..30.0f64, -30.0..30.0f64, -30.0..30.0f64), 24),
+            speeds in proptest::collection::vec((-8.0..8.0f64, -8.0..8.0f64, -8.0..8.0f64), 24),
+        ) {
+            let v3 = |(x, y, z): (f64, f64, f64)| Vec3::new(x, y, z);
+            let r0: Vec<Vec3> = initial.iter().copied().map(v3).collect();
+            let mut r: Vec<Vec3> = r0.iter().zip(&moves).map(|(p, d)| *p + v3(*d)).collect();
+            if r.len() > 2 {
+                r[2] = r[1];
+            }
+            let v: Vec<Vec3> = speeds.iter().copied().map(v3).take(r.len()).collect();
+            let mut pol = LeaderFollower::new(&LeaderFollowerParams::default().check().unwrap(), limits(), &r0);
+            let view = view(&r, &v, &[], &[], &[], false);
+            pol.formation_terms(&view);
+            for i in 0..r.len() {
+                let slow = formation_term_per_attacker(&pol, &view, i);
+                proptest::prop_assert_eq!(pol.formation_mps2[i].to_array().map(f64::to_bits), slow.to_array().map(f64::to_bits), "attacker {}", i);
+            }
+        }
+
         /// Claim (culling is exact): with faces culled by the swarm box, the grid and the distance
         /// bounds, the net term equals the brute-force k-nearest-faces sum, for a net near the
         /// swarm (in and out of reach) plus a second net far away, each attacker on its own.
