@@ -82,7 +82,7 @@ pub struct PotentialShape {
     desired_m: f64,
     upper_singular_m: f64,
     /// `w1`, `w2` and `w2 − w1 w0`, derived once from the three distances (the gradient's
-    /// invariant factors; evaluated per call before, the same expressions).
+    /// invariant factors, in the same expressions as the gradient's).
     w1: f64,
     w2: f64,
     w2_minus_w1_w0: f64,

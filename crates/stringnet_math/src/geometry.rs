@@ -419,8 +419,8 @@ pub fn point_inside_closed_net(p: Vec3, vertices: &[Vec3], faces: &[[usize; 3]])
 /// spheres are not binned: a query scans them all with the exact sphere–ball test (cheaper than
 /// rebuilding a grid every step for a 36-face net).
 ///
-/// [`SphereGrid::for_each_near`] visits exactly the spheres that intersect the query ball (the
-/// sphere–ball test `|c − p|² ≤ (r + r_c)²`), in both modes: with the grid, it tests the spheres
+/// [`SphereGrid::for_each_near`] visits exactly the spheres that intersect the query ball, up to
+/// round-off at a cell's boundary (the sphere–ball test `|c − p|² ≤ (r + r_c)²`), in both modes: with the grid, it tests the spheres
 /// whose centre lies in a cell touched by the ball grown by the largest sphere radius (stored
 /// with their centre and radius in cell order, so the test reads them contiguously); with the
 /// scan, all of them. Cost per query with the grid: the cells touched (≤ 27 when the grown radius

@@ -2,8 +2,7 @@
 //! nets, paths and spheres seen through an orthographic camera ([`net3d`]).
 //!
 //! Every drawing function takes plain data and draws into a plotters [`DrawingArea`], so a caller
-//! can split one image into panels; [`render_png`] makes the image, fills it white, draws and
-//! writes it. Text uses the embedded DejaVu Sans (no system fonts), registered once by
+//! can split one image into panels; [`render_png`] makes a white image, draws and writes it. Text uses the embedded DejaVu Sans (no system fonts), registered once by
 //! [`register_font`].
 
 pub mod fig6_dominance;

@@ -14,7 +14,7 @@ use stringnet_math::Vec3;
 
 /// An orthographic camera looking at the scene from the direction
 /// `(cos pitch cos yaw, cos pitch sin yaw, sin pitch)` (world `z` is up on screen for
-/// `|pitch| < 90°`). Its screen axes are computed once, not at every projected point.
+/// `|pitch| < 90°`). Its screen axes are computed once, when it is made.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Camera {
     /// The screen's right unit vector in the world.

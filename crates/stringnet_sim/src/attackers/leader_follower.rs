@@ -353,7 +353,8 @@ impl LeaderFollower {
 
     /// Formation cohesion/separation and velocity consensus of every attacker, into
     /// `self.formation_mps2` (by attacker id): each pair once. `u_p(j, i)` is `−u_p(i, j)` to the
-    /// last bit (every operation is odd in `r_i − r_j` and `v_i − v_j`; a link's term is built
+    /// last bit, up to the sign of zeros, which cannot change a sum started at +0 (every
+    /// operation is odd in `r_i − r_j` and `v_i − v_j`; a link's term is built
     /// from the symmetric initial distance, so both ends hold the same one), and attacker `i`
     /// accumulates its terms in ascending `j`, each the avoidance term then the consensus term:
     /// the per-attacker sum's order, so the result is that sum bit for bit (the property test
