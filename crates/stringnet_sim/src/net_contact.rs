@@ -212,12 +212,7 @@ impl NetContactResolver {
         }
         let skin = self.params.skin_m;
         net.faces.iter().any(|face| {
-            let Some(([a0, b0, c0], [a1, b1, c1])) = face_corners(net, *face) else { return false };
-            let lo = a0.min(b0).min(c0).min(a1.min(b1).min(c1));
-            let hi = a0.max(b0).max(c0).max(a1.max(b1).max(c1));
-            let margin =
-                skin + 1e-6 * (hi - lo).max_element() + 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
-            let (lo, hi) = (lo - Vec3::splat(margin), hi + Vec3::splat(margin));
+            let Some((lo, hi)) = grown_face_box(net, *face, skin) else { return false };
             !(all_lo.cmpgt(hi).any() || all_hi.cmplt(lo).any())
                 && self.path_boxes.iter().any(|(p_lo, p_hi)| !(p_lo.cmpgt(hi).any() || p_hi.cmplt(lo).any()))
         })
@@ -402,6 +397,17 @@ fn bounding_sphere<'a>(points: impl Iterator<Item = &'a Vec3>) -> Option<(Vec3, 
         hi = hi.max(*p);
     }
     (lo.x <= hi.x).then(|| (0.5 * (lo + hi), 0.5 * (hi - lo).length()))
+}
+
+/// The box of `face`'s corners at both ends of the step, grown by `skin_m` and a round-off
+/// margin (1e-6 of its size and 1e-9 of its coordinates); `None` when a corner is out of range.
+fn grown_face_box(net: &NetStep<'_>, face: [usize; 3], skin_m: f64) -> Option<(Vec3, Vec3)> {
+    let ([a0, b0, c0], [a1, b1, c1]) = face_corners(net, face)?;
+    let lo = a0.min(b0).min(c0).min(a1.min(b1).min(c1));
+    let hi = a0.max(b0).max(c0).max(a1.max(b1).max(c1));
+    let margin =
+        skin_m + 1e-6 * (hi - lo).max_element() + 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
+    Some((lo - Vec3::splat(margin), hi + Vec3::splat(margin)))
 }
 
 /// A face's corners at the start and at the end of the step; `None` if an index is out of range.
@@ -674,12 +680,7 @@ mod tests {
             return true;
         }
         net.faces.iter().any(|face| {
-            let Some(([a0, b0, c0], [a1, b1, c1])) = face_corners(net, *face) else { return false };
-            let lo = a0.min(b0).min(c0).min(a1.min(b1).min(c1));
-            let hi = a0.max(b0).max(c0).max(a1.max(b1).max(c1));
-            let margin =
-                skin + 1e-6 * (hi - lo).max_element() + 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
-            let (lo, hi) = (lo - Vec3::splat(margin), hi + Vec3::splat(margin));
+            let Some((lo, hi)) = grown_face_box(net, *face, skin) else { return false };
             before_m.iter().zip(after_m).any(|(p0, p1)| {
                 let (p_lo, p_hi) = (p0.min(*p1), p0.max(*p1));
                 !(p_lo.cmpgt(hi).any() || p_hi.cmplt(lo).any())
