@@ -36,6 +36,17 @@ pub const QUIET_TICKS: u32 = 3;
 /// Distance [m] from an unserved cluster, toward `P`, at which the picket holds (at most).
 pub const PICKET_STANDOFF_M: f64 = 80.0;
 
+/// Beaters each team keeps out of its net once the swarm has shown it evades (at most; never
+/// below Algorithm 1's minimum for the team's cluster).
+pub const BEATERS_PER_TEAM: usize = 5;
+
+/// Margin [m] by which the beaters put the centre of the defenders' bounding ball behind the rim
+/// of the cluster.
+pub const BEATER_MARGIN_M: f64 = 30.0;
+
+/// Radius [m] of the ring the beaters (and the picket) spread on across their axis.
+pub const RING_RADIUS_M: f64 = 15.0;
+
 /// One cluster as the defence remembers it between re-plans.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackedCluster {
@@ -99,6 +110,14 @@ pub struct DefenceState {
     /// Re-clusterings in a row without a change since the last change.
     #[serde(default)]
     pub quiet_ticks: u32,
+    /// Whether the swarm has shown it evades (a team re-planned its gathering, fell behind in
+    /// seeking, or re-sought after a failed close test): teams then keep beaters.
+    #[serde(default)]
+    pub evasive: bool,
+    /// Whether the teams must be re-allocated with beaters (set when the swarm is first seen to
+    /// evade, cleared by the re-allocation).
+    #[serde(default)]
+    pub beaters_due: bool,
 }
 
 impl DefenceState {
@@ -127,6 +146,19 @@ impl DefenceState {
             self.unsettled_since_s = None;
             std::mem::take(&mut self.unsettled_events)
         })
+    }
+
+    /// Notes that the swarm evades (the first time: the teams are re-allocated with beaters).
+    pub fn note_evasion(&mut self) {
+        if !self.evasive {
+            self.evasive = true;
+            self.beaters_due = true;
+        }
+    }
+
+    /// Beaters per team the allocation keeps: [`BEATERS_PER_TEAM`] once the swarm evades, else 0.
+    pub fn beaters_per_team(&self) -> usize {
+        if self.evasive { BEATERS_PER_TEAM } else { 0 }
     }
 
     /// The cluster with id `id`, if it still exists.
@@ -171,6 +203,18 @@ pub fn held_attackers(teams: &[Team], fates: &[AttackerFate]) -> Vec<bool> {
         }
     }
     held
+}
+
+/// Whether one of `events` splits a cluster that an active team is enclosing: attackers escape
+/// the net that was closing on them, evidence that the swarm evades (`docs/paper_map.md`,
+/// "Beaters").
+pub fn escaped_while_enclosed(events: &[ClusterEvent], teams: &[Team]) -> bool {
+    events.iter().any(|e| match e {
+        ClusterEvent::Split { from, .. } => teams
+            .iter()
+            .any(|t| t.is_active() && t.cluster == Some(*from) && matches!(t.phase, Phase::Enclosing(_))),
+        _ => false,
+    })
 }
 
 /// The clustering the defence uses: single linkage at ρ_ac, balls at most ρ_ac.
@@ -228,6 +272,9 @@ fn design_radius_m(scenario: &Scenario, only_cluster: bool, radius_m: f64, margi
 /// defenders go by the exact bottleneck allocation over the rest-to-rest time to the cluster,
 /// kept where the bottleneck allows from `previous` (mapped through `events`), and spare
 /// defenders join the teams (fewest first, the nearest spare) — with one cluster, all of them.
+/// Each team keeps up to `beaters_per_team` of its defenders out of its net as beaters, never
+/// going below Algorithm 1's minimum.
+#[allow(clippy::too_many_arguments)]
 pub fn allocate(
     scenario: &Scenario,
     clusters: &[TrackedCluster],
@@ -236,6 +283,7 @@ pub fn allocate(
     events: &[ClusterEvent],
     protected_centre_m: Vec3,
     planning_accel_mps2: f64,
+    beaters_per_team: usize,
 ) -> Result<Orders, AllocationError> {
     let s = &scenario.config.stringnet;
     let only = clusters.len() == 1;
@@ -271,6 +319,7 @@ pub fn allocate(
     let time_s = |d: f64| rest_to_rest_time_s(d, planning_accel_mps2, drag);
     let allocation = reallocate_teams(available, &demands, time_s, &carry_over(previous, events))?;
     let mut teams: Vec<TeamOrder> = Vec::new();
+    let mut minimum: Vec<usize> = Vec::new();
     let mut by_urgency: Vec<&(TeamDemand, f64)> =
         chosen.iter().filter(|(d, _)| !allocation.unserved.contains(&d.cluster)).collect();
     by_urgency.sort_by(|a, b| {
@@ -279,9 +328,10 @@ pub fn allocate(
     for (demand, design_m) in by_urgency {
         let defenders: Vec<usize> =
             allocation.teams.iter().filter(|(_, c)| *c == demand.cluster).map(|(d, _)| *d).collect();
+        minimum.push(demand.team_size);
         teams.push(TeamOrder {
             cluster: demand.cluster,
-            design: TeamDesign { swarm_radius_m: *design_m, defenders: defenders.len() },
+            design: TeamDesign { swarm_radius_m: *design_m, defenders: defenders.len(), beaters: 0 },
             defenders,
         });
     }
@@ -298,16 +348,17 @@ pub fn allocate(
         let id = spare.remove(nearest);
         teams[k].defenders.push(id);
     }
-    for t in &mut teams {
+    for (t, min) in teams.iter_mut().zip(minimum) {
         t.defenders.sort_unstable();
         t.design.defenders = t.defenders.len();
+        t.design.beaters = beaters_per_team.min(t.defenders.len().saturating_sub(min));
     }
     Ok(Orders { teams, reserves: spare, unserved: allocation.unserved })
 }
 
 /// Where reserve `k` of `n` holds the picket against a cluster at `cluster_centre_m`: on its line
-/// to `P`, [`PICKET_STANDOFF_M`] from it (less when `P` is nearer), spread on a ring of 15 m
-/// around that point across the line.
+/// to `P`, [`PICKET_STANDOFF_M`] from it (less when `P` is nearer), spread on a ring of
+/// [`RING_RADIUS_M`] around that point across the line.
 pub fn picket_point_m(
     cluster_centre_m: Vec3,
     protected_centre_m: Vec3,
@@ -319,14 +370,60 @@ pub fn picket_point_m(
     let distance = to_p.length();
     let axis = if distance > 1e-9 { to_p / distance } else { Vec3::X };
     let standoff = PICKET_STANDOFF_M.min((distance - protected_radius_m - 20.0).max(0.0));
-    let centre = cluster_centre_m + standoff * axis;
+    ring_point_m(cluster_centre_m + standoff * axis, axis, k, n)
+}
+
+/// Where beater `k` of `n` holds behind a cluster at `cluster_centre_m` of radius
+/// `cluster_radius_m`, whose team's net opens along the unit `opening_axis` (from the net toward
+/// the cluster) with sphere radius `rho_sn_m` (`docs/paper_map.md`, "Beaters"): at
+/// `d = ρ_sn + 2 (ρ + m)` beyond the cluster's centre on the axis, so that the smallest ball
+/// around the hemisphere (its apex `ρ_sn` before the centre) and the beaters has its centre
+/// `ρ + m` behind the cluster (the wider plane at the end of seeking still puts it past the
+/// cluster's rim) — an attacker inside that ball that flees its centre flies into the net —
+/// spread on a ring of [`RING_RADIUS_M`] across the axis.
+pub fn beater_point_m(
+    cluster_centre_m: Vec3,
+    opening_axis: Vec3,
+    rho_sn_m: f64,
+    cluster_radius_m: f64,
+    k: usize,
+    n: usize,
+) -> Vec3 {
+    let d = rho_sn_m + 2.0 * (cluster_radius_m + BEATER_MARGIN_M);
+    ring_point_m(cluster_centre_m + d * opening_axis, opening_axis, k, n)
+}
+
+/// Gain [1/s] of the beaters' approach to their station.
+pub const BEATER_APPROACH_GAIN_PER_S: f64 = 0.1;
+
+/// The fastest a beater's reference moves, as a fraction of the defenders' terminal speed.
+pub const BEATER_SPEED_FRACTION: f64 = 0.9;
+
+/// A beater's reference: its station, moving with the cluster at `cluster_velocity_mps` plus an
+/// approach `k (station − r)`, the sum capped at [`BEATER_SPEED_FRACTION`] of `max_speed_mps`
+/// (the tracker's bounded position loop alone would close a large gap only slowly).
+pub fn beater_reference(
+    station_m: Vec3,
+    position_m: Vec3,
+    cluster_velocity_mps: Vec3,
+    max_speed_mps: f64,
+) -> crate::tracking::Reference {
+    let v = cluster_velocity_mps + BEATER_APPROACH_GAIN_PER_S * (station_m - position_m);
+    let cap = BEATER_SPEED_FRACTION * max_speed_mps;
+    let velocity_mps = if v.length() > cap { v.normalize() * cap } else { v };
+    crate::tracking::Reference { position_m: station_m, velocity_mps, accel_mps2: Vec3::ZERO }
+}
+
+/// Point `k` of `n` on the ring of [`RING_RADIUS_M`] around `centre_m` across the unit `axis`
+/// (the centre itself when `n ≤ 1`).
+fn ring_point_m(centre_m: Vec3, axis: Vec3, k: usize, n: usize) -> Vec3 {
     if n <= 1 {
-        return centre;
+        return centre_m;
     }
     let e1 = crate::attackers::steer::perpendicular(axis);
     let e2 = axis.cross(e1);
     let theta = std::f64::consts::TAU * k as f64 / n as f64;
-    centre + 15.0 * (e1 * theta.cos() + e2 * theta.sin())
+    centre_m + RING_RADIUS_M * (e1 * theta.cos() + e2 * theta.sin())
 }
 
 /// Where in `S` a team herds when several teams herd (`docs/paper_map.md`, "Closed-loop
@@ -386,10 +483,10 @@ mod tests {
     fn one_cluster_gets_every_defender_as_the_papers_team() {
         let s = Scenario::default_embedded().expect("default");
         let c = [cluster(0, (0..6).collect(), Vec3::new(-450.0, 100.0, 150.0), 25.0)];
-        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8).expect("allocation");
+        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, 0).expect("allocation");
         assert_eq!(o.teams.len(), 1);
         assert_eq!(o.teams[0].defenders, (0..20).collect::<Vec<_>>());
-        assert_eq!(o.teams[0].design, TeamDesign { swarm_radius_m: 45.0, defenders: 20 });
+        assert_eq!(o.teams[0].design, TeamDesign { swarm_radius_m: 45.0, defenders: 20, beaters: 0 });
         assert!(o.reserves.is_empty() && o.unserved.is_empty());
     }
 
@@ -402,7 +499,7 @@ mod tests {
             // A lone attacker: radius 0.
             cluster(2, vec![5], Vec3::new(-350.0, 0.0, 300.0), 0.0),
         ];
-        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8).expect("allocation");
+        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, 0).expect("allocation");
         assert_eq!(o.teams.len(), 3, "{o:?}");
         let mut all: Vec<usize> = o.teams.iter().flat_map(|t| t.defenders.iter().copied()).collect();
         all.extend(&o.reserves);
@@ -413,6 +510,81 @@ mod tests {
             let g = TeamGeometry::new(&s, t.design).expect("geometry").expect("an admissible net");
             assert!(g.formations.sphere_max_edge_m() < s.config.stringnet.max_edge_m, "{t:?}");
         }
+    }
+
+    #[test]
+    fn an_evasive_swarm_leaves_beaters_out_of_the_net_but_never_below_the_minimum() {
+        let s = Scenario::default_embedded().expect("default");
+        let c = [cluster(0, (0..6).collect(), Vec3::new(-450.0, 100.0, 150.0), 25.0)];
+        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, BEATERS_PER_TEAM)
+            .expect("allocation");
+        assert_eq!(o.teams[0].design, TeamDesign { swarm_radius_m: 45.0, defenders: 20, beaters: 5 });
+        let g = TeamGeometry::new(&s, o.teams[0].design).expect("geometry").expect("a net");
+        assert_eq!(g.net_size, 15, "the net takes all but the beaters");
+        // Algorithm 1 needs 12 at ρ_ac = 45 m: with 13 defenders only one is left to beat.
+        let o = allocate(&s, &c, &defenders(13), &[], &[], Vec3::ZERO, 16.8, BEATERS_PER_TEAM)
+            .expect("allocation");
+        assert_eq!(o.teams[0].design.beaters, 1);
+        let mut state = DefenceState::new(20, 0);
+        assert_eq!(state.beaters_per_team(), 0);
+        state.note_evasion();
+        assert!(state.evasive && state.beaters_due);
+        assert_eq!(state.beaters_per_team(), BEATERS_PER_TEAM);
+        state.beaters_due = false;
+        state.note_evasion();
+        assert!(!state.beaters_due, "re-allocated once, on the first evidence");
+    }
+
+    #[test]
+    fn beaters_put_the_bounding_balls_centre_behind_the_cluster_so_fleeing_leads_into_the_net() {
+        use stringnet_math::Quat;
+        use stringnet_math::enclosing_ball::min_enclosing_ball;
+        let s = Scenario::default_embedded().expect("default");
+        let design = TeamDesign { swarm_radius_m: 45.0, defenders: 20, beaters: BEATERS_PER_TEAM };
+        let g = TeamGeometry::new(&s, design).expect("geometry").expect("a net");
+        let (rho, rho_sn) = (design.swarm_radius_m, g.rho_sn_m);
+        for (axis, centre) in [
+            (Vec3::new(-1.0, 0.0, 0.0), Vec3::new(-300.0, 50.0, 120.0)),
+            (Vec3::new(0.3, -0.5, 0.8).normalize(), Vec3::new(10.0, -20.0, 400.0)),
+        ] {
+            let world_from_body = Quat::from_rotation_arc(Vec3::Z, axis);
+            let beaters: Vec<Vec3> = (0..BEATERS_PER_TEAM)
+                .map(|k| beater_point_m(centre, axis, rho_sn, rho, k, BEATERS_PER_TEAM))
+                .collect();
+            // The hemisphere around the cluster (enclosing) and the plane ρ_sn before it (the end
+            // of seeking), each with the beaters.
+            let hemisphere = g.formations.hemisphere_in_body.iter().map(|x| centre + world_from_body * *x);
+            let plane =
+                g.formations.plane_in_body.iter().map(|x| centre - rho_sn * axis + world_from_body * *x);
+            for (net, is_hemisphere) in [(hemisphere.collect::<Vec<_>>(), true), (plane.collect(), false)] {
+                let mut points = net.clone();
+                points.extend(&beaters);
+                let ball = min_enclosing_ball(&points).expect("a ball");
+                let behind_m = (ball.centre_m - centre).dot(axis);
+                // ρ + m behind for the hemisphere; the plane is wider (k_pl ρ_sn), still past the rim.
+                let wanted_m = if is_hemisphere { rho + BEATER_MARGIN_M - 1.0 } else { rho };
+                assert!(behind_m >= wanted_m, "centre only {behind_m:.1} m behind");
+                // Every point of the cluster's ball is inside the defenders' ball and flees from
+                // its centre toward the net's side (−axis).
+                for k in 0..64 {
+                    let u = Vec3::new((k as f64 * 0.7).cos(), (k as f64 * 1.3).sin(), (k as f64 * 0.4).cos());
+                    let p = centre + rho * u.normalize_or(Vec3::X) * ((k % 4) as f64 / 3.0);
+                    assert!(p.distance(ball.centre_m) < ball.radius_m, "{p} outside the ball");
+                    assert!((p - ball.centre_m).dot(axis) < 0.0, "{p} would flee away from the net");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_beaters_reference_closes_its_gap_at_a_capped_speed() {
+        let (v_max, cluster_v) = (10.25, Vec3::new(-6.0, 0.0, 0.0));
+        let far = beater_reference(Vec3::new(-500.0, 0.0, 0.0), Vec3::ZERO, cluster_v, v_max);
+        assert!((far.velocity_mps.length() - BEATER_SPEED_FRACTION * v_max).abs() < 1e-9);
+        assert!(far.velocity_mps.x < 0.0 && far.position_m == Vec3::new(-500.0, 0.0, 0.0));
+        // On station it moves with the cluster.
+        let on = beater_reference(Vec3::new(-5.0, 0.0, 0.0), Vec3::new(-5.0, 0.0, 0.0), cluster_v, v_max);
+        assert_eq!(on.velocity_mps, cluster_v);
     }
 
     #[test]

@@ -51,8 +51,11 @@ impl Derived {
     /// Everything `Mission::new` derives from `scenario`.
     pub fn from_scenario(scenario: &Scenario) -> Result<Derived, MissionError> {
         let cfg = &scenario.config;
-        let design =
-            TeamDesign { swarm_radius_m: cfg.stringnet.swarm_radius_m, defenders: scenario.n_defenders() };
+        let design = TeamDesign {
+            swarm_radius_m: cfg.stringnet.swarm_radius_m,
+            defenders: scenario.n_defenders(),
+            beaters: 0,
+        };
         // The validator refuses a scenario with fewer defenders than Algorithm 1's minimum, so an
         // admissible subset exists.
         let geometry = TeamGeometry::new(scenario, design)?.ok_or_else(|| {

@@ -9,15 +9,16 @@
 use crate::agent::AgentState;
 use crate::attackers::{AttackerPolicy, AttackerView};
 use crate::defence::{
-    DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate, cluster_estimate,
-    cluster_params, held_attackers, herding_goal_apart_m, picket_point_m,
+    DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate, beater_point_m,
+    beater_reference, cluster_estimate, cluster_params, escaped_while_enclosed, held_attackers,
+    herding_goal_apart_m, picket_point_m,
 };
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
 use crate::pairwise::PairwiseScratch;
 use crate::perception::{Perception, SensedAttacker, SensingZone, SwarmEstimate, swarm_estimate};
 use crate::phases::stall::StallMonitor;
-use crate::phases::{self, Gathering, Phase, PhaseContext, PhaseName, SlotScratch};
+use crate::phases::{self, Gathering, Phase, PhaseContext, PhaseName, SlotScratch, Transition};
 use crate::scenario::Scenario;
 use crate::team::{PhaseTimes, Team, TeamId};
 use crate::team_geometry::{TeamDesign, TeamGeometry};
@@ -515,6 +516,9 @@ impl Mission {
             let excluded = held_attackers(&self.world.teams, &self.world.fates);
             let params = cluster_params(&self.scenario)?;
             let cluster_events = self.world.defence.recluster(&self.scratch.sensed, &excluded, params);
+            if escaped_while_enclosed(&cluster_events, &self.world.teams) {
+                self.world.defence.note_evasion();
+            }
             let d = &self.world.defence;
             let orphaned = self.world.teams.iter().any(|t| {
                 t.is_active()
@@ -522,12 +526,14 @@ impl Mission {
                     && t.cluster.is_none_or(|c| d.cluster(c).is_none())
             });
             let confirmed = self.world.defence.settle(cluster_events, self.world.t_s);
-            if confirmed.is_some() || lost_before_closing || orphaned {
+            let beaters_due = self.world.defence.beaters_due;
+            if confirmed.is_some() || lost_before_closing || orphaned || beaters_due {
                 let changes = match confirmed {
                     Some(c) => c,
                     None => std::mem::take(&mut self.world.defence.unsettled_events),
                 };
                 self.world.defence.unsettled_since_s = None;
+                self.world.defence.beaters_due = false;
                 self.reallocate(&changes, events)?;
             }
             self.update_team_estimates();
@@ -649,6 +655,7 @@ impl Mission {
                 cluster_events,
                 self.derived.protected_centre_m,
                 self.derived.planning_limits.max_accel_mps2(),
+                w.defence.beaters_per_team(),
             )?
         };
         let mut kept = vec![false; self.world.teams.len()];
@@ -852,6 +859,7 @@ impl Mission {
             })
             .collect();
         let single_team = teams.len() == 1;
+        let mut evasion_seen = false;
         for (team, geometry) in teams.iter_mut().zip(geometries.iter()) {
             if !team.is_active() {
                 continue;
@@ -899,11 +907,16 @@ impl Mission {
                     )
                 },
             };
+            // Evidence that the swarm evades (`docs/paper_map.md`, "Beaters"): seeking stalls while
+            // its cluster recedes, or the cluster recedes out of its reach, or a close test fails.
             if let Some(warning) = phases::watch_progress(team, &ctx) {
                 metrics.warnings += 1;
                 events.push(warning);
+                evasion_seen |= matches!(&team.phase, Phase::Seeking(s) if s.recedes(&team.estimate));
             }
+            evasion_seen |= matches!(&team.phase, Phase::Seeking(s) if s.evaded(*t_s));
             if let Some(transition) = phases::guard(team, &ctx) {
+                evasion_seen |= transition == Transition::ReSeek;
                 phases::apply(team, transition, &ctx, events);
             }
             phases::steer(team, &ctx);
@@ -913,11 +926,38 @@ impl Mission {
                 scratch.uses_enclosing_pd[j] = enclosing;
                 in_team[j] = true;
             }
-            for &j in &team.reserves {
+            // Beaters hold behind the cluster while the net is still to close on it; other
+            // reserves (and beaters once the team herds) wait where they started.
+            let beating = team.design.beaters > 0 && !matches!(team.phase, Phase::Herding(_));
+            let axis = team.opening_axis().unwrap_or_else(|| {
+                // Before its first plan: the net will face the cluster from `P`'s side.
+                (team.estimate.centre_m - derived.protected_centre_m).normalize_or(Vec3::X)
+            });
+            for (k, &j) in team.reserves.iter().enumerate() {
                 in_team[j] = true;
-                let start = Vec3::from_array(scenario.config.defenders.positions_m[j]);
-                refs[j] = Reference { position_m: start, velocity_mps: Vec3::ZERO, accel_mps2: Vec3::ZERO };
+                refs[j] = if beating {
+                    let station_m = beater_point_m(
+                        team.estimate.centre_m,
+                        axis,
+                        geometry.rho_sn_m,
+                        geometry.design.swarm_radius_m,
+                        k,
+                        team.reserves.len(),
+                    );
+                    beater_reference(
+                        station_m,
+                        defenders[j].position_m,
+                        team.estimate.velocity_mps,
+                        scenario.defender_limits.max_speed_mps(),
+                    )
+                } else {
+                    let start = Vec3::from_array(scenario.config.defenders.positions_m[j]);
+                    Reference { position_m: start, velocity_mps: Vec3::ZERO, accel_mps2: Vec3::ZERO }
+                };
             }
+        }
+        if evasion_seen {
+            defence.note_evasion();
         }
         let free: Vec<usize> = (0..defenders.len()).filter(|&j| !in_team[j] && !defence.lost[j]).collect();
         let picket = defence.picket.and_then(|c| defence.cluster(c));

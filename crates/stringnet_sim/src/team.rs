@@ -112,6 +112,18 @@ pub struct Team {
 }
 
 impl Team {
+    /// The unit axis [world] along which the team's net opens (body z: from the plane or the
+    /// hemisphere's apex toward its cluster), once it has a formation; `None` while it holds
+    /// before its first plan, and in herding.
+    pub fn opening_axis(&self) -> Option<Vec3> {
+        match &self.phase {
+            Phase::Gathering(_) => self.plan.as_ref().map(|p| p.world_from_body * Vec3::Z),
+            Phase::Seeking(s) => Some(s.body.body_z()),
+            Phase::Enclosing(e) => Some(e.world_from_body * Vec3::Z),
+            Phase::Herding(_) | Phase::Done => None,
+        }
+    }
+
     /// Attaches the formation's open or closed net: the topology is by slot, the net joins the
     /// members that hold those slots.
     pub fn attach_net(

@@ -24,8 +24,13 @@ pub const HERDING_CLEARANCE_M: f64 = 10.0;
 pub struct TeamDesign {
     /// The radius [m] the team assumes its attackers stay within (ρ_ac for the whole swarm).
     pub swarm_radius_m: f64,
-    /// Defenders given to the team (its net takes the largest admissible subset).
+    /// Defenders given to the team (its net takes the largest admissible subset of all but the
+    /// beaters).
     pub defenders: usize,
+    /// Defenders the team keeps out of its net as beaters behind its cluster (an evasive swarm,
+    /// `docs/paper_map.md`, "Beaters"); 0 for the paper's team.
+    #[serde(default)]
+    pub beaters: usize,
 }
 
 /// One team's net geometry.
@@ -61,7 +66,9 @@ impl TeamGeometry {
             sphere_radius_m(s.radius_rule, design.swarm_radius_m, s.tracking_error_m, s.max_edge_m)?;
         // A team whose own sphere breaks Condition 1 forms its net from the largest admissible
         // subset; the other defenders are reserves (docs/paper_map.md, "Admissible subset").
-        let Some(mut net_size) = largest_admissible_team(design.defenders, rho_sn_m, s.max_edge_m) else {
+        let Some(mut net_size) =
+            largest_admissible_team(design.defenders.saturating_sub(design.beaters), rho_sn_m, s.max_edge_m)
+        else {
             return Ok(None);
         };
         let simulation_formations = |n: usize| -> Result<Formations, MissionError> {

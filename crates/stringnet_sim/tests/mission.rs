@@ -195,6 +195,11 @@ fn assert_herded_cleanly(name: &str) -> Checked {
 fn default_scenario_is_herded_with_every_invariant_held() {
     let c = assert_herded_cleanly("default");
     assert!(!c.gathering_infeasible);
+    // The paper's swarm never evades: its one team keeps every defender in its net, no beaters.
+    let mut mission = Mission::new(Scenario::default_embedded().expect("default")).expect("mission");
+    mission.run(|_, _| {});
+    assert!(!mission.world.defence.evasive);
+    assert!(mission.world.teams.iter().all(|t| t.design.beaters == 0));
 }
 
 #[test]
@@ -371,6 +376,16 @@ fn a_swarm_split_in_three_is_taken_by_three_teams() {
 #[test]
 fn a_scripted_red_team_is_herded() {
     assert_adversarial_herded("scripted");
+}
+
+#[test]
+fn a_feinting_swarm_is_beaten_into_the_net() {
+    let m = assert_adversarial_herded("feint");
+    // It recedes from the seeking net out of reach: the defence sees it evade and re-forms its
+    // team with beaters behind the swarm (docs/paper_map.md, "Beaters").
+    assert!(m.world.defence.evasive, "the feint must be seen to evade");
+    let beaten = m.world.teams.iter().filter(|t| !t.members.is_empty()).all(|t| t.design.beaters > 0);
+    assert!(beaten, "the team that herds kept beaters");
 }
 
 #[test]

@@ -5,6 +5,7 @@
 
 use super::enclosing::{Enclosing, ratchet_centre, ratchet_velocity};
 use super::{CentreState, PhaseContext, Transition};
+use crate::perception::SwarmEstimate;
 use crate::team::Team;
 use crate::tracking::Reference;
 use crate::virtual_body::{VirtualBody, seek_attitude_accel, seek_translation_accel};
@@ -12,6 +13,13 @@ use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::dynamics::{TimeStep, drag_accel};
 use stringnet_math::gathering::GatheringPlan;
+
+/// How long [s] a cluster must recede from the seeking plane without a break to count as evading.
+pub const RECEDING_EVASION_S: f64 = 5.0;
+
+/// A cluster counts as evading only while it is farther ahead of the plane than this many ρ_sn
+/// (a cluster the net is about to enclose is not out of reach).
+pub const EVASION_GAP_FACTOR: f64 = 2.0;
 
 /// Seeking state: the virtual body and this step's command.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -22,6 +30,10 @@ pub struct Seeking {
     pub translation_cmd_mps2: Vec3,
     /// This step's angular acceleration command [rad/s²; body].
     pub angular_cmd_body_radps2: Vec3,
+    /// Since when [s] the cluster has receded from the plane, out of reach, without a break
+    /// (`None`: it comes at it, or the net is near it).
+    #[serde(default)]
+    pub receding_since_s: Option<f64>,
 }
 
 impl Seeking {
@@ -31,6 +43,7 @@ impl Seeking {
             body: VirtualBody::at_rest(plan.centre_m, plan.world_from_body),
             translation_cmd_mps2: Vec3::ZERO,
             angular_cmd_body_radps2: Vec3::ZERO,
+            receding_since_s: None,
         }
     }
 
@@ -40,13 +53,31 @@ impl Seeking {
         let mut body =
             VirtualBody::at_rest(e.centre_m - rho_sn_m * (e.world_from_body * Vec3::Z), e.world_from_body);
         body.velocity_mps = e.centre_velocity_mps;
-        Seeking { body, translation_cmd_mps2: Vec3::ZERO, angular_cmd_body_radps2: Vec3::ZERO }
+        Seeking {
+            body,
+            translation_cmd_mps2: Vec3::ZERO,
+            angular_cmd_body_radps2: Vec3::ZERO,
+            receding_since_s: None,
+        }
     }
 
     /// Whether the cluster has got behind the plane (between it and `P`, or past it): seeking
     /// cannot catch it from here and the team re-plans its gathering.
     pub fn fell_behind(&self, estimate_centre_m: Vec3) -> bool {
         self.body.body_z().dot(estimate_centre_m - self.body.position_m) < 0.0
+    }
+
+    /// Whether the cluster has receded from the plane, more than [`EVASION_GAP_FACTOR`] ρ_sn ahead
+    /// of it, for [`RECEDING_EVASION_S`] without a break
+    /// by `t_s`: it evades the net (the defence then keeps beaters, `docs/paper_map.md`,
+    /// "Beaters").
+    pub fn evaded(&self, t_s: f64) -> bool {
+        self.receding_since_s.is_some_and(|t0| t_s - t0 >= RECEDING_EVASION_S)
+    }
+
+    /// Whether the cluster of estimate `estimate` moves away from the plane (along body z).
+    pub fn recedes(&self, estimate: &SwarmEstimate) -> bool {
+        estimate.velocity_mps.dot(self.body.body_z()) > 0.0
     }
 
     /// The one-sided end test: axial distance `ẑ_body·(r_ac − c) ≤ ρ_sn + ε1`, lateral offset
@@ -75,12 +106,16 @@ impl Seeking {
     /// the body, not the last step's.
     pub fn steer(&mut self, ctx: &PhaseContext<'_>) {
         let (d, est, cd) = (ctx.derived, &ctx.estimate, ctx.scenario.config.drag_coeff);
-        let body = &mut self.body;
-        let target = est.centre_m - ctx.geometry.rho_sn_m * body.body_z();
+        let target = est.centre_m - ctx.geometry.rho_sn_m * self.body.body_z();
         // A cluster that recedes from the plane is chased at the defenders' pace (the closed
         // loop); one that comes at it is met as in the paper.
-        let gains =
-            if est.velocity_mps.dot(body.body_z()) > 0.0 { &d.seek_chase } else { &d.seek_translation };
+        let receding = self.recedes(est);
+        let body = &mut self.body;
+        let out_of_reach =
+            body.body_z().dot(est.centre_m - body.position_m) > EVASION_GAP_FACTOR * ctx.geometry.rho_sn_m;
+        self.receding_since_s =
+            if receding && out_of_reach { self.receding_since_s.or(Some(ctx.t_s)) } else { None };
+        let gains = if receding { &d.seek_chase } else { &d.seek_translation };
         let trans = seek_translation_accel(body, target, est.velocity_mps, gains, cd);
         let rot = seek_attitude_accel(body, est.centre_m, &d.seek_attitude);
         self.translation_cmd_mps2 = trans;
@@ -126,5 +161,32 @@ impl Seeking {
             accel_cmd_mps2: self.translation_cmd_mps2,
             world_from_body: self.body.world_from_body,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use stringnet_math::Quat;
+
+    #[test]
+    fn a_cluster_evades_once_it_recedes_out_of_reach_for_long_enough() {
+        let body = VirtualBody::at_rest(Vec3::ZERO, Quat::IDENTITY);
+        let mut s = Seeking {
+            body,
+            translation_cmd_mps2: Vec3::ZERO,
+            angular_cmd_body_radps2: Vec3::ZERO,
+            receding_since_s: None,
+        };
+        let away = SwarmEstimate {
+            centre_m: Vec3::new(0.0, 0.0, 300.0),
+            velocity_mps: Vec3::Z * 6.0,
+            spread_m: 10.0,
+            count: 6,
+        };
+        let toward = SwarmEstimate { velocity_mps: -Vec3::Z * 6.0, ..away };
+        assert!(s.recedes(&away) && !s.recedes(&toward));
+        s.receding_since_s = Some(10.0);
+        assert!(!s.evaded(14.9) && s.evaded(10.0 + RECEDING_EVASION_S));
     }
 }
