@@ -264,6 +264,17 @@ pub struct Orders {
     pub unserved: Vec<ClusterId>,
 }
 
+/// What the allocation is told besides the clusters and the defenders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AllocationRules {
+    /// Whether the clusters are the whole free swarm (no committed team holds attackers): a lone
+    /// cluster is then the paper's swarm, its net designed for ρ_ac. A lone cluster beside
+    /// committed teams is a part of the swarm, designed for its own radius.
+    pub whole_swarm: bool,
+    /// Beaters each team keeps (`DefenceState::beaters_per_team`).
+    pub beaters_per_team: usize,
+}
+
 /// The radius [m] a team's net is designed for, for a cluster of measured radius `radius_m`:
 /// ρ_ac when the cluster is the only one (the paper's team), else the cluster's radius (at least
 /// `MIN_CLUSTER_RADIUS_M`: a lone attacker has radius 0) plus `margin_m`, at most ρ_ac.
@@ -278,8 +289,8 @@ fn design_radius_m(scenario: &Scenario, only_cluster: bool, radius_m: f64, margi
 /// defenders go by the exact bottleneck allocation over the rest-to-rest time to the cluster,
 /// kept where the bottleneck allows from `previous` (mapped through `events`), and spare
 /// defenders join the teams (fewest first, the nearest spare) — with one cluster, all of them.
-/// Each team keeps up to `beaters_per_team` of its defenders out of its net as beaters, never
-/// going below Algorithm 1's minimum.
+/// Each team keeps up to `rules.beaters_per_team` of its defenders out of its net as beaters,
+/// never going below Algorithm 1's minimum.
 #[allow(clippy::too_many_arguments)]
 pub fn allocate(
     scenario: &Scenario,
@@ -289,10 +300,11 @@ pub fn allocate(
     events: &[ClusterEvent],
     protected_centre_m: Vec3,
     planning_accel_mps2: f64,
-    beaters_per_team: usize,
+    rules: AllocationRules,
 ) -> Result<Orders, AllocationError> {
     let s = &scenario.config.stringnet;
-    let only = clusters.len() == 1;
+    let only = clusters.len() == 1 && rules.whole_swarm;
+    let beaters_per_team = rules.beaters_per_team;
     let v_a = scenario.attacker_limits.max_speed_mps();
     let rho_p = scenario.config.protected_area.radius_m;
     let demands_with = |margin_m: f64| -> Result<Vec<(TeamDemand, f64)>, AllocationError> {
@@ -458,6 +470,10 @@ mod tests {
         TrackedCluster { id: ClusterId(id), members, centroid_m: centre_m, ball_centre_m: centre_m, radius_m }
     }
 
+    fn rules(beaters_per_team: usize) -> AllocationRules {
+        AllocationRules { whole_swarm: true, beaters_per_team }
+    }
+
     fn defenders(n: usize) -> Vec<AvailableDefender> {
         (0..n)
             .map(|j| AvailableDefender {
@@ -499,11 +515,26 @@ mod tests {
     fn one_cluster_gets_every_defender_as_the_papers_team() {
         let s = Scenario::default_embedded().expect("default");
         let c = [cluster(0, (0..6).collect(), Vec3::new(-450.0, 100.0, 150.0), 25.0)];
-        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, 0).expect("allocation");
+        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, rules(0)).expect("allocation");
         assert_eq!(o.teams.len(), 1);
         assert_eq!(o.teams[0].defenders, (0..20).collect::<Vec<_>>());
         assert_eq!(o.teams[0].design, TeamDesign { swarm_radius_m: 45.0, defenders: 20, beaters: 0 });
         assert!(o.reserves.is_empty() && o.unserved.is_empty());
+    }
+
+    #[test]
+    fn a_lone_cluster_beside_committed_teams_is_designed_for_its_own_radius() {
+        let s = Scenario::default_embedded().expect("default");
+        // Two attackers left after the other teams closed their nets: 7 defenders are enough for
+        // their own radius, not for the paper's ρ_ac (12).
+        let c = [cluster(2, vec![2, 5], Vec3::new(-300.0, 50.0, 150.0), 1.5)];
+        let part = AllocationRules { whole_swarm: false, beaters_per_team: 0 };
+        let o = allocate(&s, &c, &defenders(7), &[], &[], Vec3::ZERO, 16.8, part).expect("allocation");
+        assert!(o.unserved.is_empty(), "{o:?}");
+        assert_eq!(o.teams[0].defenders.len(), 7);
+        assert!(o.teams[0].design.swarm_radius_m < 45.0);
+        let o = allocate(&s, &c, &defenders(7), &[], &[], Vec3::ZERO, 16.8, rules(0)).expect("allocation");
+        assert_eq!(o.unserved, vec![ClusterId(2)], "as the whole swarm it needs 12");
     }
 
     #[test]
@@ -515,7 +546,7 @@ mod tests {
             // A lone attacker: radius 0.
             cluster(2, vec![5], Vec3::new(-350.0, 0.0, 300.0), 0.0),
         ];
-        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, 0).expect("allocation");
+        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, rules(0)).expect("allocation");
         assert_eq!(o.teams.len(), 3, "{o:?}");
         let mut all: Vec<usize> = o.teams.iter().flat_map(|t| t.defenders.iter().copied()).collect();
         all.extend(&o.reserves);
@@ -532,13 +563,13 @@ mod tests {
     fn an_evasive_swarm_leaves_beaters_out_of_the_net_but_never_below_the_minimum() {
         let s = Scenario::default_embedded().expect("default");
         let c = [cluster(0, (0..6).collect(), Vec3::new(-450.0, 100.0, 150.0), 25.0)];
-        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, BEATERS_PER_TEAM)
+        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, rules(BEATERS_PER_TEAM))
             .expect("allocation");
         assert_eq!(o.teams[0].design, TeamDesign { swarm_radius_m: 45.0, defenders: 20, beaters: 5 });
         let g = TeamGeometry::new(&s, o.teams[0].design).expect("geometry").expect("a net");
         assert_eq!(g.net_size, 15, "the net takes all but the beaters");
         // Algorithm 1 needs 12 at ρ_ac = 45 m: with 13 defenders only one is left to beat.
-        let o = allocate(&s, &c, &defenders(13), &[], &[], Vec3::ZERO, 16.8, BEATERS_PER_TEAM)
+        let o = allocate(&s, &c, &defenders(13), &[], &[], Vec3::ZERO, 16.8, rules(BEATERS_PER_TEAM))
             .expect("allocation");
         assert_eq!(o.teams[0].design.beaters, 1);
         let mut state = DefenceState::new(20, 0);

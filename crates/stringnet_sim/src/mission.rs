@@ -9,9 +9,9 @@
 use crate::agent::AgentState;
 use crate::attackers::{AttackerPolicy, AttackerView};
 use crate::defence::{
-    DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate, beater_point_m,
-    beater_reference, cluster_estimate, cluster_params, escaped_while_enclosed, held_attackers,
-    herding_goal_apart_m, picket_point_m,
+    AllocationRules, DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate,
+    beater_point_m, beater_reference, cluster_estimate, cluster_params, escaped_while_enclosed,
+    held_attackers, herding_goal_apart_m, picket_point_m,
 };
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
@@ -655,7 +655,10 @@ impl Mission {
                 cluster_events,
                 self.derived.protected_centre_m,
                 self.derived.planning_limits.max_accel_mps2(),
-                w.defence.beaters_per_team(),
+                AllocationRules {
+                    whole_swarm: held.is_empty(),
+                    beaters_per_team: w.defence.beaters_per_team(),
+                },
             )?
         };
         let mut kept = vec![false; self.world.teams.len()];
