@@ -33,9 +33,6 @@ pub const SETTLE_S: f64 = 6.0;
 /// Re-clusterings in a row without a change that confirm a change of the clusters.
 pub const QUIET_TICKS: u32 = 3;
 
-/// How many times longer a change of the clusters must settle once the swarm evades.
-pub const EVASIVE_SETTLE_FACTOR: u32 = 3;
-
 /// Distance [m] from an unserved cluster, toward `P`, at which the picket holds (at most).
 pub const PICKET_STANDOFF_M: f64 = 80.0;
 
@@ -135,8 +132,7 @@ impl DefenceState {
 
     /// Notes the changes of one re-clustering at `t_s`; returns the changes to re-allocate for
     /// once they are confirmed ([`QUIET_TICKS`] re-clusterings in a row see no new change, or
-    /// [`SETTLE_S`] passed; both [`EVASIVE_SETTLE_FACTOR`] times longer once the swarm evades, whose
-    /// clusters flicker as its members flee the nets), else `None`.
+    /// [`SETTLE_S`] passed), else `None`.
     pub fn settle(&mut self, events: Vec<ClusterEvent>, t_s: f64) -> Option<Vec<ClusterEvent>> {
         if events.is_empty() {
             self.quiet_ticks = self.quiet_ticks.saturating_add(1);
@@ -146,9 +142,7 @@ impl DefenceState {
             self.unsettled_since_s.get_or_insert(t_s);
         }
         let since = self.unsettled_since_s?;
-        let factor = if self.evasive { EVASIVE_SETTLE_FACTOR } else { 1 };
-        let (quiet, settle_s) = (factor * QUIET_TICKS, f64::from(factor) * SETTLE_S);
-        (self.quiet_ticks >= quiet || t_s - since >= settle_s).then(|| {
+        (self.quiet_ticks >= QUIET_TICKS || t_s - since >= SETTLE_S).then(|| {
             self.unsettled_since_s = None;
             std::mem::take(&mut self.unsettled_events)
         })
@@ -498,17 +492,7 @@ mod tests {
         assert_eq!(d.settle(vec![split.clone()], 20.0), None);
         assert_eq!(d.settle(vec![merged.clone()], 21.0), None);
         assert_eq!(d.settle(vec![split.clone()], 22.0), None);
-        assert_eq!(d.settle(Vec::new(), 26.0), Some(vec![split.clone(), merged, split.clone()]));
-        // Once the swarm evades: nine quiet re-clusterings, or 18 s.
-        d.note_evasion();
-        assert_eq!(d.settle(vec![split.clone()], 30.0), None);
-        for t in 31..39 {
-            assert_eq!(d.settle(Vec::new(), f64::from(t)), None, "t = {t}");
-        }
-        assert_eq!(d.settle(Vec::new(), 39.0), Some(vec![split.clone()]));
-        assert_eq!(d.settle(vec![split.clone()], 50.0), None);
-        assert_eq!(d.settle(vec![split.clone()], 67.0), None);
-        assert_eq!(d.settle(vec![split.clone()], 68.0), Some(vec![split.clone(), split.clone(), split]));
+        assert_eq!(d.settle(Vec::new(), 26.0), Some(vec![split.clone(), merged, split]));
     }
 
     #[test]
