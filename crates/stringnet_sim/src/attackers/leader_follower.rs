@@ -253,15 +253,37 @@ impl LeaderFollowerParams {
     }
 }
 
-/// Distance bounds of one attached face within reach of the swarm: its index in
-/// [`AttackerView::net_faces`], bounding sphere and plane `n̂ · x = plane_offset`.
+/// The plane `n̂ · x = plane_offset_m` [world] of one attached face within reach of the swarm and
+/// the face's index in [`AttackerView::net_faces`]; its bounding sphere is at the same index of
+/// `LeaderFollower::face_spheres`.
 #[derive(Debug, Clone, Copy)]
-struct FaceBound {
+struct FacePlane {
     face: usize,
-    centre: Vec3,
-    radius: f64,
     normal: Vec3,
-    plane_offset: f64,
+    plane_offset_m: f64,
+}
+
+/// Insert `(key, value)` into `slots` (sorted by ascending key) if its key is below the last
+/// slot's key, which is dropped: it goes after the slots with an equal key, so the slots hold
+/// the `slots.len()` smallest keys offered, equal keys in the order offered (a stable sort's
+/// first elements; property test `insert_k_smallest_is_a_stable_sort_prefix`). A NaN key is
+/// never inserted.
+fn insert_k_smallest<T: Copy>(slots: &mut [(f64, T)], key: f64, value: T) {
+    let k = slots.len();
+    // Most keys offered lose to the last slot: one comparison (`!(x < y)` also rejects NaN).
+    if !slots.last().is_some_and(|last| key < last.0) {
+        return;
+    }
+    let mut slot = k;
+    while slot > 0 && slots[slot - 1].0 > key {
+        if slot < k {
+            slots[slot] = slots[slot - 1];
+        }
+        slot -= 1;
+    }
+    if slot < k {
+        slots[slot] = (key, value);
+    }
 }
 
 /// A neighbour link of the formation graph.
@@ -280,10 +302,13 @@ pub struct LeaderFollower {
     offsets_m: Vec<Vec3>,
     links: Vec<Vec<Link>>,
     leader_accel_mps2: Vec3,
-    face_bounds: Vec<FaceBound>,
+    /// Per step, shared by every attacker: the planes of the faces within reach of the swarm.
+    face_planes: Vec<FacePlane>,
+    /// Per step, by the index of `face_planes`: their bounding spheres (centre [m; world],
+    /// radius [m]), and the grid over them.
     face_spheres: Vec<(Vec3, f64)>,
     face_grid: SphereGrid,
-    /// Scratch of [`Self::net_term`]: (plane distance [m], face bound index) per candidate face.
+    /// Scratch of [`Self::net_term`]: (plane distance [m], face plane index) per candidate face.
     candidates: Vec<(f64, usize)>,
     /// Scratch of [`Self::formation_terms`]: each attacker's formation term [m/s²; world].
     formation_mps2: Vec<Vec3>,
@@ -327,7 +352,7 @@ impl LeaderFollower {
             offsets_m,
             links,
             leader_accel_mps2: Vec3::ZERO,
-            face_bounds: Vec::new(),
+            face_planes: Vec::new(),
             face_spheres: Vec::new(),
             face_grid: SphereGrid::default(),
             candidates: Vec::new(),
@@ -415,15 +440,13 @@ impl LeaderFollower {
     /// by the reach is out of every attacker's reach (its closest point would lie in both boxes);
     /// faces naming a defender out of range are skipped.
     fn build_face_bounds(&mut self, view: &AttackerView<'_>) {
-        self.face_bounds.clear();
+        self.face_planes.clear();
+        self.face_spheres.clear();
         let reach = Vec3::splat(self.net_range_m());
-        let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
-        for r in view.positions_m {
-            lo = lo.min(*r);
-            hi = hi.max(*r);
-        }
-        // (`min`/`max` skip a NaN position; such an attacker senses no face: `for_each_near`.)
+        // (A NaN position is not in the box; such an attacker senses no face: `for_each_near`.)
+        let (lo, hi) = swarm_box(view.positions_m);
         let (lo, hi) = (lo - reach, hi + reach);
+        let mut max_radius = 0.0f64;
         for (f, face) in view.net_faces.iter().enumerate() {
             let Some([a, b, c]) = face_corners(view, *face) else { continue };
             if a.min(b).min(c).cmpgt(hi).any() || a.max(b).max(c).cmplt(lo).any() {
@@ -432,29 +455,36 @@ impl LeaderFollower {
             let centre = (a + b + c) / 3.0;
             let radius = centre.distance(a).max(centre.distance(b)).max(centre.distance(c));
             let normal = (b - a).cross(c - a).normalize_or_zero();
-            self.face_bounds.push(FaceBound { face: f, centre, radius, normal, plane_offset: normal.dot(a) });
+            self.face_planes.push(FacePlane { face: f, normal, plane_offset_m: normal.dot(a) });
+            self.face_spheres.push((centre, radius));
+            max_radius = max_radius.max(radius);
         }
-        self.face_spheres.clear();
-        self.face_spheres.extend(self.face_bounds.iter().map(|b| (b.centre, b.radius)));
-        let max_radius = self.face_spheres.iter().map(|s| s.1).fold(0.0, f64::max);
         self.face_grid.rebuild(&self.face_spheres, (2.0 * max_radius).max(1.0));
     }
 
     /// The candidate faces of attacker position `ri` for a reach of `range`, in the grid's
     /// visiting order, each with its plane distance `|n̂ · ri − plane_offset|` (the lower bound
-    /// both passes of [`Self::net_term`] test, evaluated once), into `self.candidates`.
-    fn collect_candidates(&mut self, ri: Vec3, range: f64) {
-        let (bounds, candidates) = (&self.face_bounds, &mut self.candidates);
+    /// both passes of [`Self::net_term`] test, evaluated once), into `self.candidates`; returns
+    /// the k candidates with the nearest planes (plane distance, face plane index; `(∞,
+    /// usize::MAX)` where there are fewer), picked in the same pass, the first visited of equal
+    /// planes first.
+    fn collect_candidates(&mut self, ri: Vec3, range: f64) -> [(f64, usize); MAX_NET_FACES_CONSIDERED] {
+        let k = self.params.raw.net_faces_considered;
+        let mut nearest = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
+        let (planes, candidates) = (&self.face_planes, &mut self.candidates);
         candidates.clear();
         self.face_grid.for_each_near(ri, range, |m| {
-            let fb = &bounds[m];
-            candidates.push(((fb.normal.dot(ri) - fb.plane_offset).abs(), m));
+            let fp = &planes[m];
+            let plane = (fp.normal.dot(ri) - fp.plane_offset_m).abs();
+            candidates.push((plane, m));
+            insert_k_smallest(&mut nearest[..k], plane, m);
         });
+        nearest
     }
 
     /// An upper bound [m] of the k-th smallest distance from `ri` to a face within `range`: the
-    /// largest exact distance to the k candidates whose planes are nearest (`+∞` with fewer than
-    /// k candidates; for an attacker inside a closed convex net the nearest plane is the nearest
+    /// largest exact distance to the k candidates whose planes are nearest, `nearest` (`+∞` with
+    /// fewer than k candidates; for an attacker inside a closed convex net the nearest plane is the nearest
     /// face's). Only prunes: a face farther than it is not among the k nearest,
     /// so the net term is unchanged, but the scan then computes few closest points
     /// (`docs/performance.md`). The seeds' closest points (face bound, point, weights) are kept
@@ -463,27 +493,15 @@ impl LeaderFollower {
         &self,
         view: &AttackerView<'_>,
         ri: Vec3,
+        nearest: &[(f64, usize); MAX_NET_FACES_CONSIDERED],
         seeds: &mut [SeedPoint; MAX_NET_FACES_CONSIDERED],
     ) -> f64 {
         let k = self.params.raw.net_faces_considered;
-        let mut nearest = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
-        for &(plane, m) in &self.candidates {
-            let mut slot = k;
-            while slot > 0 && nearest[slot - 1].0 > plane {
-                if slot < k {
-                    nearest[slot] = nearest[slot - 1];
-                }
-                slot -= 1;
-            }
-            if slot < k {
-                nearest[slot] = (plane, m);
-            }
-        }
         nearest[..k]
             .iter()
             .zip(seeds.iter_mut())
             .try_fold(0.0f64, |upper, (&(_, m), seed)| {
-                let face = view.net_faces[self.face_bounds.get(m)?.face];
+                let face = view.net_faces[self.face_planes.get(m)?.face];
                 let [a, b, c] = face_corners(view, face)?;
                 let (x, w) = closest_point_on_triangle(ri, a, b, c);
                 *seed = SeedPoint { bound: m, point: x, weights: w };
@@ -500,19 +518,22 @@ impl LeaderFollower {
         // The k nearest (distance, β position, β velocity), sorted by distance.
         let mut best = [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED];
         let mut count = 0;
-        self.collect_candidates(ri, range);
+        let nearest = self.collect_candidates(ri, range);
         let mut seeds = [SeedPoint::NONE; MAX_NET_FACES_CONSIDERED];
-        let upper = self.k_nearest_upper_bound(view, ri, &mut seeds);
+        let upper = self.k_nearest_upper_bound(view, ri, &nearest, &mut seeds);
         // The plane's lower bound first (no square root): beyond `upper` the face is beaten by k
         // others (1e-9 relative and absolute slack for round-off), at or beyond the limit it fails.
         let beaten = upper * (1.0 + 1e-9) + 1e-9;
         for &(plane, m) in &self.candidates {
-            let fb = &self.face_bounds[m];
             let limit = range.min(best[k - 1].0);
-            if plane > beaten || plane >= limit || ri.distance(fb.centre) - fb.radius >= limit {
+            if plane > beaten || plane >= limit {
                 continue;
             }
-            let face = view.net_faces[fb.face];
+            let (centre, radius) = self.face_spheres[m];
+            if ri.distance(centre) - radius >= limit {
+                continue;
+            }
+            let face = view.net_faces[self.face_planes[m].face];
             let Some([a, b, c]) = face_corners(view, face) else { continue };
             let (x, w) = match seeds.iter().find(|s| s.bound == m) {
                 Some(seed) => (seed.point, seed.weights),
@@ -549,6 +570,17 @@ struct SeedPoint {
 
 impl SeedPoint {
     const NONE: Self = Self { bound: usize::MAX, point: Vec3::ZERO, weights: [0.0; 3] };
+}
+
+/// The attackers' bounding box `(lo, hi)` [m; world]; a NaN coordinate is left out (glam's
+/// `min`/`max`), no position gives `(+∞, −∞)`.
+fn swarm_box(positions_m: &[Vec3]) -> (Vec3, Vec3) {
+    let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+    for r in positions_m {
+        lo = lo.min(*r);
+        hi = hi.max(*r);
+    }
+    (lo, hi)
 }
 
 /// A face's corner positions, `None` if an index is out of range.
@@ -750,6 +782,33 @@ mod tests {
                 let slow = formation_term_per_attacker(&pol, &view, i);
                 proptest::prop_assert_eq!(pol.formation_mps2[i].to_array().map(f64::to_bits), slow.to_array().map(f64::to_bits), "attacker {}", i);
             }
+        }
+
+        /// Claim (`insert_k_smallest` keeps the k smallest, stably): offering keys one by one
+        /// (repeats and NaN among them) leaves the first k of a stable sort of the non-NaN keys,
+        /// each with the position it was offered at, and `(∞, usize::MAX)` beyond them.
+        #[test]
+        fn insert_k_smallest_is_a_stable_sort_prefix(
+            keys in proptest::collection::vec(proptest::prop_oneof![
+                proptest::strategy::Strategy::prop_map(0..6u8, f64::from),
+                -1e3..1e3f64,
+                proptest::strategy::Just(f64::NAN),
+                proptest::strategy::Just(f64::INFINITY),
+            ], 0..40),
+            k in 1..=MAX_NET_FACES_CONSIDERED,
+        ) {
+            let mut slots = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
+            for (m, key) in keys.iter().enumerate() {
+                insert_k_smallest(&mut slots[..k], *key, m);
+            }
+            let mut sorted: Vec<(f64, usize)> =
+                keys.iter().copied().enumerate().filter(|(_, x)| !x.is_nan()).map(|(m, x)| (x, m)).collect();
+            sorted.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
+            // An infinite key offered to a slot still holding the initial (∞, usize::MAX) is not
+            // below it: such slots keep the initial value.
+            sorted.retain(|x| x.0 < f64::INFINITY);
+            sorted.resize(sorted.len().max(k), (f64::INFINITY, usize::MAX));
+            proptest::prop_assert_eq!(&slots[..k], &sorted[..k]);
         }
 
         /// Claim (culling is exact): with faces culled by the swarm box, the grid and the distance
