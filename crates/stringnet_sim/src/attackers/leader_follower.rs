@@ -308,8 +308,10 @@ pub struct LeaderFollower {
     /// radius [m]), and the grid over them.
     face_spheres: Vec<(Vec3, f64)>,
     face_grid: SphereGrid,
-    /// Scratch of [`Self::net_term`]: (plane distance [m], face plane index) per candidate face.
+    /// Scratch of [`Self::net_term`]: (plane distance [m], face plane index) per candidate face,
+    /// the first [`Self::collect_candidates`] entries.
     candidates: Vec<(f64, usize)>,
+    net_scratch: NetTermScratch,
     /// Scratch of [`Self::formation_terms`]: each attacker's formation term [m/s²; world].
     formation_mps2: Vec<Vec3>,
 }
@@ -356,6 +358,7 @@ impl LeaderFollower {
             face_spheres: Vec::new(),
             face_grid: SphereGrid::default(),
             candidates: Vec::new(),
+            net_scratch: NetTermScratch::default(),
             formation_mps2: Vec::new(),
         }
     }
@@ -440,12 +443,16 @@ impl LeaderFollower {
     /// by the reach is out of every attacker's reach (its closest point would lie in both boxes);
     /// faces naming a defender out of range are skipped.
     fn build_face_bounds(&mut self, view: &AttackerView<'_>) {
-        self.face_planes.clear();
-        self.face_spheres.clear();
         let reach = Vec3::splat(self.net_range_m());
         // (A NaN position is not in the box; such an attacker senses no face: `for_each_near`.)
         let (lo, hi) = swarm_box(view.positions_m);
         let (lo, hi) = (lo - reach, hi + reach);
+        // Written by index into room for every face, then cut to the count: no growth check (and
+        // its register spills) per face.
+        let n_faces = view.net_faces.len();
+        self.face_planes.resize(n_faces, FacePlane { face: 0, normal: Vec3::ZERO, plane_offset_m: 0.0 });
+        self.face_spheres.resize(n_faces, (Vec3::ZERO, 0.0));
+        let mut count = 0;
         let mut max_radius = 0.0f64;
         for (f, face) in view.net_faces.iter().enumerate() {
             let Some([a, b, c]) = face_corners(view, *face) else { continue };
@@ -454,54 +461,61 @@ impl LeaderFollower {
             }
             let centre = (a + b + c) / 3.0;
             let radius = centre.distance(a).max(centre.distance(b)).max(centre.distance(c));
-            let normal = (b - a).cross(c - a).normalize_or_zero();
-            self.face_planes.push(FacePlane { face: f, normal, plane_offset_m: normal.dot(a) });
-            self.face_spheres.push((centre, radius));
+            let normal = unit_or_zero((b - a).cross(c - a));
+            self.face_planes[count] = FacePlane { face: f, normal, plane_offset_m: normal.dot(a) };
+            self.face_spheres[count] = (centre, radius);
+            count += 1;
             max_radius = max_radius.max(radius);
         }
+        self.face_planes.truncate(count);
+        self.face_spheres.truncate(count);
         self.face_grid.rebuild(&self.face_spheres, (2.0 * max_radius).max(1.0));
     }
 
     /// The candidate faces of attacker position `ri` for a reach of `range`, in the grid's
     /// visiting order, each with its plane distance `|n̂ · ri − plane_offset|` (the lower bound
-    /// both passes of [`Self::net_term`] test, evaluated once), into `self.candidates`; returns
-    /// the k candidates with the nearest planes (plane distance, face plane index; `(∞,
-    /// usize::MAX)` where there are fewer), picked in the same pass, the first visited of equal
-    /// planes first.
-    fn collect_candidates(&mut self, ri: Vec3, range: f64) -> [(f64, usize); MAX_NET_FACES_CONSIDERED] {
+    /// both passes of [`Self::net_term`] test, evaluated once), into the first entries of
+    /// `self.candidates` (returns how many), and
+    /// the k candidates with the nearest planes into `net_scratch.nearest` (`(∞, usize::MAX)`
+    /// where there are fewer), picked in the same pass, the first visited of equal planes first.
+    fn collect_candidates(&mut self, ri: Vec3, range: f64) -> usize {
         let k = self.params.raw.net_faces_considered;
-        let mut nearest = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
+        let nearest = &mut self.net_scratch.nearest[..k];
+        nearest.fill((f64::INFINITY, usize::MAX));
         let (planes, candidates) = (&self.face_planes, &mut self.candidates);
-        candidates.clear();
+        // Room for every face (the grid visits each at most once), written by index: no growth
+        // check per candidate.
+        if candidates.len() < planes.len() {
+            candidates.resize(planes.len(), (0.0, 0));
+        }
+        let mut count = 0;
         self.face_grid.for_each_near(ri, range, |m| {
             let fp = &planes[m];
             let plane = (fp.normal.dot(ri) - fp.plane_offset_m).abs();
-            candidates.push((plane, m));
-            insert_k_smallest(&mut nearest[..k], plane, m);
+            candidates[count] = (plane, m);
+            count += 1;
+            insert_k_smallest(nearest, plane, m);
         });
-        nearest
+        count
     }
 
     /// An upper bound [m] of the k-th smallest distance from `ri` to a face within `range`: the
-    /// largest exact distance to the k candidates whose planes are nearest, `nearest` (`+∞` with
-    /// fewer than k candidates; for an attacker inside a closed convex net the nearest plane is the nearest
-    /// face's). Only prunes: a face farther than it is not among the k nearest,
-    /// so the net term is unchanged, but the scan then computes few closest points
-    /// (`docs/performance.md`). The seeds' closest points (face bound, point, weights) are kept
-    /// in `seeds` for the scan to reuse (the same function of the same inputs).
-    fn k_nearest_upper_bound(
-        &self,
-        view: &AttackerView<'_>,
-        ri: Vec3,
-        nearest: &[(f64, usize); MAX_NET_FACES_CONSIDERED],
-        seeds: &mut [SeedPoint; MAX_NET_FACES_CONSIDERED],
-    ) -> f64 {
+    /// largest exact distance to the k candidates whose planes are nearest, `net_scratch.nearest`
+    /// (`+∞` with fewer than k candidates; for an attacker inside a closed convex net the nearest
+    /// plane is the nearest face's). Only prunes: a face farther than it is not among the k
+    /// nearest, so the net term is unchanged, but the scan then computes few closest points
+    /// (`docs/performance.md`). The seeds' closest points (face plane index, point, weights) are
+    /// kept in `net_scratch.seeds` for the scan to reuse (the same function of the same inputs).
+    fn k_nearest_upper_bound(&mut self, view: &AttackerView<'_>, ri: Vec3) -> f64 {
         let k = self.params.raw.net_faces_considered;
+        let NetTermScratch { nearest, seeds, .. } = &mut self.net_scratch;
+        seeds[..k].fill(SeedPoint::NONE);
+        let planes = &self.face_planes;
         nearest[..k]
             .iter()
-            .zip(seeds.iter_mut())
+            .zip(seeds[..k].iter_mut())
             .try_fold(0.0f64, |upper, (&(_, m), seed)| {
-                let face = view.net_faces[self.face_planes.get(m)?.face];
+                let face = view.net_faces[planes.get(m)?.face];
                 let [a, b, c] = face_corners(view, face)?;
                 let (x, w) = closest_point_on_triangle(ri, a, b, c);
                 *seed = SeedPoint { bound: m, point: x, weights: w };
@@ -515,16 +529,16 @@ impl LeaderFollower {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
         let k = self.params.raw.net_faces_considered;
         let range = self.net_range_m();
-        // The k nearest (distance, β position, β velocity), sorted by distance.
-        let mut best = [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED];
-        let mut count = 0;
-        let nearest = self.collect_candidates(ri, range);
-        let mut seeds = [SeedPoint::NONE; MAX_NET_FACES_CONSIDERED];
-        let upper = self.k_nearest_upper_bound(view, ri, &nearest, &mut seeds);
+        let n_candidates = self.collect_candidates(ri, range);
+        let upper = self.k_nearest_upper_bound(view, ri);
         // The plane's lower bound first (no square root): beyond `upper` the face is beaten by k
         // others (1e-9 relative and absolute slack for round-off), at or beyond the limit it fails.
         let beaten = upper * (1.0 + 1e-9) + 1e-9;
-        for &(plane, m) in &self.candidates {
+        let NetTermScratch { seeds, best, .. } = &mut self.net_scratch;
+        let (seeds, best) = (&seeds[..k], &mut best[..k]);
+        best.fill((f64::INFINITY, Vec3::ZERO, Vec3::ZERO));
+        let mut count = 0;
+        for &(plane, m) in &self.candidates[..n_candidates] {
             let limit = range.min(best[k - 1].0);
             if plane > beaten || plane >= limit {
                 continue;
@@ -572,6 +586,29 @@ impl SeedPoint {
     const NONE: Self = Self { bound: usize::MAX, point: Vec3::ZERO, weights: [0.0; 3] };
 }
 
+/// Scratch of [`LeaderFollower::net_term`], kept between attackers so that each resets only its
+/// first k entries (k = `net_faces_considered`).
+#[derive(Debug, Clone)]
+struct NetTermScratch {
+    /// The k candidates with the nearest planes: (plane distance [m], face plane index).
+    nearest: [(f64, usize); MAX_NET_FACES_CONSIDERED],
+    /// The upper bound's closest points.
+    seeds: [SeedPoint; MAX_NET_FACES_CONSIDERED],
+    /// The k nearest faces: (distance [m], β position [m; world], β velocity [m/s; world]),
+    /// sorted by distance.
+    best: [(f64, Vec3, Vec3); MAX_NET_FACES_CONSIDERED],
+}
+
+impl Default for NetTermScratch {
+    fn default() -> Self {
+        Self {
+            nearest: [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED],
+            seeds: [SeedPoint::NONE; MAX_NET_FACES_CONSIDERED],
+            best: [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED],
+        }
+    }
+}
+
 /// The attackers' bounding box `(lo, hi)` [m; world]; a NaN coordinate is left out (glam's
 /// `min`/`max`), no position gives `(+∞, −∞)`.
 fn swarm_box(positions_m: &[Vec3]) -> (Vec3, Vec3) {
@@ -581,6 +618,14 @@ fn swarm_box(positions_m: &[Vec3]) -> (Vec3, Vec3) {
         hi = hi.max(*r);
     }
     (lo, hi)
+}
+
+/// `v / |v|`, or zero where that is not finite or not positive: glam's `normalize_or_zero`, bit
+/// for bit (`v × (1/|v|)` when `0 < 1/|v| < ∞`; property test
+/// `unit_or_zero_is_glams_normalize_or_zero`), its finiteness test as two comparisons.
+fn unit_or_zero(v: Vec3) -> Vec3 {
+    let rcp = 1.0 / v.length();
+    if rcp > 0.0 && rcp < f64::INFINITY { v * rcp } else { Vec3::ZERO }
 }
 
 /// A face's corner positions, `None` if an index is out of range.
@@ -782,6 +827,27 @@ mod tests {
                 let slow = formation_term_per_attacker(&pol, &view, i);
                 proptest::prop_assert_eq!(pol.formation_mps2[i].to_array().map(f64::to_bits), slow.to_array().map(f64::to_bits), "attacker {}", i);
             }
+        }
+
+        /// Claim: `unit_or_zero` is glam's `normalize_or_zero` bit for bit, for vectors of any
+        /// scale (tiny, huge, zero, infinite or NaN components included).
+        #[test]
+        fn unit_or_zero_is_glams_normalize_or_zero(
+            xyz in proptest::array::uniform3(proptest::prop_oneof![
+                -1e3..1e3f64,
+                proptest::strategy::Strategy::prop_map(-330..330i32, |e| 10f64.powi(e)),
+                proptest::strategy::Just(0.0),
+                proptest::strategy::Just(-0.0),
+                proptest::strategy::Just(f64::INFINITY),
+                proptest::strategy::Just(f64::NAN),
+                proptest::strategy::Just(f64::MIN_POSITIVE),
+            ]),
+        ) {
+            let v = Vec3::from_array(xyz);
+            proptest::prop_assert_eq!(
+                unit_or_zero(v).to_array().map(f64::to_bits),
+                v.normalize_or_zero().to_array().map(f64::to_bits)
+            );
         }
 
         /// Claim (`insert_k_smallest` keeps the k smallest, stably): offering keys one by one
