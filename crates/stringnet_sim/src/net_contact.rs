@@ -127,6 +127,8 @@ pub struct NetContactResolver {
     spheres: Vec<(Vec3, f64)>,
     grid: SphereGrid,
     path_boxes: Vec<(Vec3, Vec3)>,
+    /// Per corner, the box (min, max) [m; world] of its positions at both ends of the step.
+    corner_boxes: Vec<(Vec3, Vec3)>,
     steps_since_contact: Vec<u32>,
 }
 
@@ -140,6 +142,7 @@ impl NetContactResolver {
             spheres: Vec::new(),
             grid: SphereGrid::default(),
             path_boxes: Vec::new(),
+            corner_boxes: Vec::new(),
             steps_since_contact: Vec::new(),
         }
     }
@@ -196,10 +199,24 @@ impl NetContactResolver {
     /// skin and a round-off margin (relative 1e-6 of the face's box, far above the crossing test's
     /// barycentric tolerance of 1e-9, plus 1e-9 of the coordinates). A first-pass crossing lies in
     /// both boxes, so when none meet there is no contact this step: the exact fast path of an
-    /// attacker inside a closed net away from its faces (`docs/performance.md`).
+    /// attacker inside a closed net away from its faces (`docs/performance.md`). A face's box is
+    /// the box of its three corners' boxes over the step (each corner's once: corners are shared
+    /// by several faces), the same bounds as over its six positions when all are finite; with a
+    /// non-finite corner the full path decides (as for a non-finite attacker).
     fn some_face_box_meets_a_path(&mut self, net: &NetStep<'_>, before_m: &[Vec3], after_m: &[Vec3]) -> bool {
         if before_m.iter().chain(after_m).any(|p| !p.is_finite()) {
             return true; // the full path decides (glam's `min`/`max` would drop a NaN)
+        }
+        self.corner_boxes.clear();
+        // The sum of the corners' moves is finite only if every corner is (or it overflows: then
+        // the full path decides too, which is always exact).
+        let mut moves_sum = Vec3::ZERO;
+        self.corner_boxes.extend(net.corners_before_m.iter().zip(net.corners_after_m).map(|(p0, p1)| {
+            moves_sum += *p1 - *p0;
+            (p0.min(*p1), p0.max(*p1))
+        }));
+        if !moves_sum.is_finite() {
+            return true;
         }
         self.path_boxes.clear();
         self.path_boxes.extend(before_m.iter().zip(after_m).map(|(p0, p1)| (p0.min(*p1), p0.max(*p1))));
@@ -212,7 +229,7 @@ impl NetContactResolver {
         }
         let skin = self.params.skin_m;
         net.faces.iter().any(|face| {
-            let Some((lo, hi)) = grown_face_box(net, *face, skin) else { return false };
+            let Some((lo, hi)) = grown_face_box(&self.corner_boxes, *face, skin) else { return false };
             !(all_lo.cmpgt(hi).any() || all_hi.cmplt(lo).any())
                 && self.path_boxes.iter().any(|(p_lo, p_hi)| !(p_lo.cmpgt(hi).any() || p_hi.cmplt(lo).any()))
         })
@@ -399,12 +416,15 @@ fn bounding_sphere<'a>(points: impl Iterator<Item = &'a Vec3>) -> Option<(Vec3, 
     (lo.x <= hi.x).then(|| (0.5 * (lo + hi), 0.5 * (hi - lo).length()))
 }
 
-/// The box of `face`'s corners at both ends of the step, grown by `skin_m` and a round-off
-/// margin (1e-6 of its size and 1e-9 of its coordinates); `None` when a corner is out of range.
-fn grown_face_box(net: &NetStep<'_>, face: [usize; 3], skin_m: f64) -> Option<(Vec3, Vec3)> {
-    let ([a0, b0, c0], [a1, b1, c1]) = face_corners(net, face)?;
-    let lo = a0.min(b0).min(c0).min(a1.min(b1).min(c1));
-    let hi = a0.max(b0).max(c0).max(a1.max(b1).max(c1));
+/// The box of `face`'s corners at both ends of the step (from the corners' boxes over the step,
+/// `corner_boxes`), grown by `skin_m` and a round-off margin (1e-6 of its size and 1e-9 of its
+/// coordinates); `None` when a corner is out of range. For finite corners it is the grown box of
+/// the six positions bit for bit (property test `grown_face_box_is_the_six_positions_box`).
+fn grown_face_box(corner_boxes: &[(Vec3, Vec3)], [j, k, l]: [usize; 3], skin_m: f64) -> Option<(Vec3, Vec3)> {
+    let ((a_lo, a_hi), (b_lo, b_hi), (c_lo, c_hi)) =
+        (corner_boxes.get(j)?, corner_boxes.get(k)?, corner_boxes.get(l)?);
+    let lo = a_lo.min(*b_lo).min(*c_lo);
+    let hi = a_hi.max(*b_hi).max(*c_hi);
     let margin =
         skin_m + 1e-6 * (hi - lo).max_element() + 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
     Some((lo - Vec3::splat(margin), hi + Vec3::splat(margin)))
@@ -669,18 +689,35 @@ mod tests {
         }
     }
 
-    /// The face-box test with every path box tested against every face box.
+    /// A face's box over its six positions (the two triangles), grown as [`grown_face_box`].
+    fn six_positions_grown_box(net: &NetStep<'_>, face: [usize; 3], skin_m: f64) -> Option<(Vec3, Vec3)> {
+        let ([a0, b0, c0], [a1, b1, c1]) = face_corners(net, face)?;
+        let lo = a0.min(b0).min(c0).min(a1.min(b1).min(c1));
+        let hi = a0.max(b0).max(c0).max(a1.max(b1).max(c1));
+        let margin =
+            skin_m + 1e-6 * (hi - lo).max_element() + 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
+        Some((lo - Vec3::splat(margin), hi + Vec3::splat(margin)))
+    }
+
+    /// The face-box test with every path box tested against every face's six-position box (and
+    /// the full path for any non-finite attacker or corner).
     fn face_box_meets_a_path_per_pair(
         net: &NetStep<'_>,
         before_m: &[Vec3],
         after_m: &[Vec3],
         skin: f64,
     ) -> bool {
-        if before_m.iter().chain(after_m).any(|p| !p.is_finite()) {
+        if before_m
+            .iter()
+            .chain(after_m)
+            .chain(net.corners_before_m)
+            .chain(net.corners_after_m)
+            .any(|p| !p.is_finite())
+        {
             return true;
         }
         net.faces.iter().any(|face| {
-            let Some((lo, hi)) = grown_face_box(net, *face, skin) else { return false };
+            let Some((lo, hi)) = six_positions_grown_box(net, *face, skin) else { return false };
             before_m.iter().zip(after_m).any(|(p0, p1)| {
                 let (p_lo, p_hi) = (p0.min(*p1), p0.max(*p1));
                 !(p_lo.cmpgt(hi).any() || p_hi.cmplt(lo).any())
@@ -689,9 +726,35 @@ mod tests {
     }
 
     proptest! {
-        /// Claim (the union box only culls): the face-box test with the paths' union box first
-        /// decides as the test of every path box against every face box, for nets near and far
-        /// from the attackers, corners out of range and a NaN corner.
+        /// Claim: a face's grown box from its corners' boxes over the step is the grown box of its
+        /// six positions bit for bit, for finite corners anywhere (zeros of either sign and
+        /// repeated coordinates included) and any skin.
+        #[test]
+        fn grown_face_box_is_the_six_positions_box(
+            corners in prop::collection::vec((small_vec(200.0), small_vec(3.0), 0..4usize), 6),
+            skin in 0.0..2.0f64,
+        ) {
+            // Some coordinates exactly ±0 or equal between the two ends (ties in min/max).
+            let at = |(p, d, kind): &(Vec3, Vec3, usize)| match kind {
+                0 => (Vec3::new(0.0, -0.0, p.z), Vec3::new(-0.0, 0.0, p.z)),
+                1 => (*p, *p),
+                _ => (*p, *p + *d),
+            };
+            let (c0, c1): (Vec<Vec3>, Vec<Vec3>) = corners.iter().map(at).unzip();
+            let cv = vec![Vec3::ZERO; c0.len()];
+            let faces = [[0, 1, 2], [3, 4, 5], [2, 3, 4], [5, 0, 0]];
+            let net = NetStep { corners_before_m: &c0, corners_after_m: &c1, corner_velocities_after_mps: &cv, faces: &faces };
+            let boxes: Vec<(Vec3, Vec3)> = c0.iter().zip(&c1).map(|(p0, p1)| (p0.min(*p1), p0.max(*p1))).collect();
+            for face in faces {
+                let bits = |b: Option<(Vec3, Vec3)>| b.map(|(lo, hi)| (lo.to_array().map(f64::to_bits), hi.to_array().map(f64::to_bits)));
+                prop_assert_eq!(bits(grown_face_box(&boxes, face, skin)), bits(six_positions_grown_box(&net, face, skin)));
+            }
+        }
+
+        /// Claim (the union box only culls, the corners' boxes are the faces'): the face-box test
+        /// with the paths' union box first and the face boxes from the corners' boxes decides as
+        /// the test of every path box against every face's six-position box, for nets near and
+        /// far from the attackers, corners out of range and a NaN corner.
         #[test]
         fn union_box_decides_as_every_path_box(
             moves in prop::collection::vec(small_vec(3.0), 20),
