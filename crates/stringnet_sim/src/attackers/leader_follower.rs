@@ -312,6 +312,8 @@ pub struct LeaderFollower {
     /// the first [`Self::collect_candidates`] entries.
     candidates: Vec<(f64, usize)>,
     net_scratch: NetTermScratch,
+    /// Per step: [`Self::select_defenders_in_reach`]'s (position [m; world], id).
+    defenders_in_reach: Vec<(Vec3, usize)>,
     /// Scratch of [`Self::formation_terms`]: each attacker's formation term [m/s²; world].
     formation_mps2: Vec<Vec3>,
 }
@@ -359,6 +361,7 @@ impl LeaderFollower {
             face_grid: SphereGrid::default(),
             candidates: Vec::new(),
             net_scratch: NetTermScratch::default(),
+            defenders_in_reach: Vec::new(),
             formation_mps2: Vec::new(),
         }
     }
@@ -420,17 +423,48 @@ impl LeaderFollower {
         }
     }
 
-    /// Repulsion of attacker `i` from the defenders it senses.
+    /// Repulsion of attacker `i` from the defenders it senses: those within
+    /// [`Self::defender_range_m`] (squared distance below its square), in ascending id, among
+    /// [`Self::select_defenders_in_reach`]'s.
     fn defender_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
-        let range = self.params.raw.sensing_radius_m.min(self.params.defender.blend_outer_m);
+        let range = self.defender_range_m();
         let mut u = Vec3::ZERO;
-        for (rj, vj) in view.defender_positions_m.iter().zip(view.defender_velocities_mps) {
-            if ri.distance_squared(*rj) < range * range {
-                u += avoidance_accel(ri, vi, *rj, *vj, &self.params.defender);
+        for &(rj, j) in &self.defenders_in_reach {
+            if ri.distance_squared(rj) < range * range {
+                u += avoidance_accel(ri, vi, rj, view.defender_velocities_mps[j], &self.params.defender);
             }
         }
         u
+    }
+
+    /// Reach of the defender term: defenders at or beyond it contribute nothing.
+    fn defender_range_m(&self) -> f64 {
+        self.params.raw.sensing_radius_m.min(self.params.defender.blend_outer_m)
+    }
+
+    /// The defenders that may be within [`Self::defender_range_m`] of some attacker (position
+    /// [m; world], id), in ascending id, into `self.defenders_in_reach` (once per step, for every
+    /// attacker). A defender farther along some axis than the reach plus a round-off margin (1e-9
+    /// of the reach and the coordinates, far above one rounding) from the attackers' box (`swarm_box`,
+    /// given) is at
+    /// least the reach from every attacker along that axis, in floating point too (rounding is
+    /// monotone), so its squared distance is at least the reach's square and
+    /// [`Self::defender_term`] would skip it: the term is unchanged (property test
+    /// `defender_term_equals_every_defender_sum`).
+    fn select_defenders_in_reach(&mut self, view: &AttackerView<'_>, (lo, hi): (Vec3, Vec3)) {
+        let range = self.defender_range_m();
+        let grow = Vec3::splat(range + 1e-9 * (1.0 + range + lo.abs().max(hi.abs()).max_element()));
+        let (lo, hi) = (lo - grow, hi + grow);
+        let n = view.defender_positions_m.len().min(view.defender_velocities_mps.len());
+        self.defenders_in_reach.clear();
+        self.defenders_in_reach.extend(
+            view.defender_positions_m[..n]
+                .iter()
+                .enumerate()
+                .filter(|(_, r)| !(r.cmplt(lo) | r.cmpgt(hi)).any())
+                .map(|(j, r)| (*r, j)),
+        );
     }
 
     /// Reach of the net term: faces farther than this from an attacker contribute exactly 0.
@@ -439,13 +473,11 @@ impl LeaderFollower {
     }
 
     /// Bounds (bounding sphere and plane) of the attached faces that may be within reach of some
-    /// attacker, and the grid over them. A face whose corner box misses the attackers' box grown
-    /// by the reach is out of every attacker's reach (its closest point would lie in both boxes);
-    /// faces naming a defender out of range are skipped.
-    fn build_face_bounds(&mut self, view: &AttackerView<'_>) {
+    /// attacker, and the grid over them. A face whose corner box misses the attackers' box
+    /// (`swarm_box`, given) grown by the reach is out of every attacker's reach (its closest point
+    /// would lie in both boxes); faces naming a defender out of range are skipped.
+    fn build_face_bounds(&mut self, view: &AttackerView<'_>, (lo, hi): (Vec3, Vec3)) {
         let reach = Vec3::splat(self.net_range_m());
-        // (A NaN position is not in the box; such an attacker senses no face: `for_each_near`.)
-        let (lo, hi) = swarm_box(view.positions_m);
         let (lo, hi) = (lo - reach, hi + reach);
         // Written by index into room for every face, then cut to the count: no growth check (and
         // its register spills) per face.
@@ -609,11 +641,12 @@ impl Default for NetTermScratch {
     }
 }
 
-/// The attackers' bounding box `(lo, hi)` [m; world]; a NaN coordinate is left out (glam's
-/// `min`/`max`), no position gives `(+∞, −∞)`.
+/// The bounding box `(lo, hi)` [m; world] of the attackers at finite positions (an attacker
+/// elsewhere senses no face and no defender: its distances are not finite); none gives
+/// `(+∞, −∞)`. (glam's `min`/`max` keep a NaN operand on one side, so it must not reach them.)
 fn swarm_box(positions_m: &[Vec3]) -> (Vec3, Vec3) {
     let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
-    for r in positions_m {
+    for r in positions_m.iter().filter(|r| r.is_finite()) {
         lo = lo.min(*r);
         hi = hi.max(*r);
     }
@@ -640,7 +673,9 @@ impl AttackerPolicy for LeaderFollower {
         if n == 0 {
             return;
         }
-        self.build_face_bounds(view);
+        let swarm = swarm_box(view.positions_m);
+        self.build_face_bounds(view, swarm);
+        self.select_defenders_in_reach(view, swarm);
         self.formation_terms(view);
         let (cd, u_max) = (self.limits.drag_coeff(), self.limits.max_accel_mps2());
         for (i, u_out) in out.iter_mut().enumerate().take(n) {
@@ -782,6 +817,20 @@ mod tests {
         u
     }
 
+    /// The defender term over every defender, in id order (the form before
+    /// [`LeaderFollower::select_defenders_in_reach`]).
+    fn defender_term_every_defender(pol: &LeaderFollower, view: &AttackerView<'_>, i: usize) -> Vec3 {
+        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
+        let range = pol.defender_range_m();
+        let mut u = Vec3::ZERO;
+        for (rj, vj) in view.defender_positions_m.iter().zip(view.defender_velocities_mps) {
+            if ri.distance_squared(*rj) < range * range {
+                u += avoidance_accel(ri, vi, *rj, *vj, &pol.params.defender);
+            }
+        }
+        u
+    }
+
     /// The net term by brute force: every face's closest point, the k nearest within reach.
     fn net_term_brute_force(pol: &LeaderFollower, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
@@ -877,6 +926,47 @@ mod tests {
             proptest::prop_assert_eq!(&slots[..k], &sorted[..k]);
         }
 
+        /// Claim (the per-step defender selection is exact): the defender term over the selected
+        /// defenders equals the sum over every defender bit for bit, for defenders anywhere, at
+        /// the reach from an attacker along an axis give or take a few ulps (the box's edge), or
+        /// NaN; attackers spread or together, one of them possibly NaN.
+        #[test]
+        fn defender_term_equals_every_defender_sum(
+            attackers in proptest::collection::vec((-100.0..100.0f64, -100.0..100.0f64, -100.0..100.0f64), 1..8),
+            defenders in proptest::collection::vec((0..8usize, 0..3usize, -4i64..=4, -300.0..300.0f64, 0..10u8), 0..30),
+            nan_attacker in proptest::bool::ANY,
+        ) {
+            let mut r: Vec<Vec3> = attackers.iter().map(|(x, y, z)| Vec3::new(*x, *y, *z)).collect();
+            let v: Vec<Vec3> = (0..r.len()).map(|j| Vec3::new(1.0, (j % 3) as f64, -0.5)).collect();
+            let mut pol = LeaderFollower::new(&LeaderFollowerParams::default().check().unwrap(), limits(), &r);
+            let range = pol.defender_range_m();
+            let d: Vec<Vec3> = defenders.iter().map(|&(a, axis, ulps, free, kind)| {
+                let base = r[a % r.len()];
+                match kind {
+                    0 => Vec3::NAN,
+                    1..=3 => Vec3::new(free, -free, 0.5 * free),
+                    _ => {
+                        // At the reach along one axis (a few ulps in or out), the others at the attacker's.
+                        let mut p = base.to_array();
+                        let edge = if kind % 2 == 0 { p[axis] + range } else { p[axis] - range };
+                        p[axis] = f64::from_bits((edge.to_bits() as i64 + ulps) as u64);
+                        Vec3::from_array(p)
+                    }
+                }
+            }).collect();
+            let dv: Vec<Vec3> = (0..d.len()).map(|j| Vec3::new(-1.0, 0.5 * (j % 4) as f64, 2.0)).collect();
+            if nan_attacker && r.len() > 1 {
+                r[1] = Vec3::new(f64::NAN, 0.0, 0.0);
+            }
+            let view = view(&r, &v, &d, &dv, &[], true);
+            pol.select_defenders_in_reach(&view, swarm_box(&r));
+            for i in 0..r.len() {
+                let fast = pol.defender_term(&view, i);
+                let slow = defender_term_every_defender(&pol, &view, i);
+                proptest::prop_assert_eq!(fast.to_array().map(f64::to_bits), slow.to_array().map(f64::to_bits), "attacker {}", i);
+            }
+        }
+
         /// Claim (culling is exact): with faces culled by the swarm box, the grid and the distance
         /// bounds, the net term equals the brute-force k-nearest-faces sum, for a net near the
         /// swarm (in and out of reach) plus a second net far away, each attacker on its own.
@@ -906,7 +996,7 @@ mod tests {
             let p = LeaderFollowerParams { net_faces_considered: k, ..LeaderFollowerParams::default() };
             let mut pol = LeaderFollower::new(&p.check().unwrap(), limits(), &r);
             let view = view(&r, &v, &d, &dv, &faces, true);
-            pol.build_face_bounds(&view);
+            pol.build_face_bounds(&view, swarm_box(&r));
             for i in 0..r.len() {
                 let fast = pol.net_term(&view, i);
                 let slow = net_term_brute_force(&pol, &view, i);
@@ -956,12 +1046,12 @@ mod tests {
         let faces = [[3, 4, 5], [0, 1, 2]];
         // Isolate the net term: place the corners beyond the defender range is impossible here,
         // so compare against the defender term alone.
-        pol.build_face_bounds(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
+        pol.build_face_bounds(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), swarm_box(&r));
         let net = pol.net_term(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), 0);
         assert!(net.z > 0.0 && net.x.abs() < 1e-12 && net.y.abs() < 1e-12, "{net}");
         let p2 = LeaderFollowerParams { net_faces_considered: 2, ..LeaderFollowerParams::default() };
         let mut pol2 = LeaderFollower::new(&p2.check().unwrap(), limits(), &r);
-        pol2.build_face_bounds(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
+        pol2.build_face_bounds(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), swarm_box(&r));
         let both = pol2.net_term(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), 0);
         assert!(both.z < net.z && both.z > 0.0, "{both} vs {net}");
         pol.commands(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), &mut u);
