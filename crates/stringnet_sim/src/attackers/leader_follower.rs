@@ -23,7 +23,8 @@
 //! 5. **Drag compensation** `+C_D |v| v`, then saturation at `ū_a`.
 //!
 //! Culling: a defender or face farther than its term's reach (`min(sensing radius, blending
-//! outer radius)`) contributes exactly 0 and is skipped: defenders by squared distance; faces
+//! outer radius)`) contributes exactly 0 and is skipped: defenders first, once per step, by
+//! their position against the attackers' box grown by the reach, then by squared distance; faces
 //! first by their corner box against the attackers' box grown by the reach (a few comparisons per
 //! face and step, so faces out of every attacker's reach cost almost nothing), then through a
 //! uniform grid over the remaining faces' bounding spheres (`SphereGrid`), then by sphere and
