@@ -23,7 +23,8 @@
 //! 5. **Drag compensation** `+C_D |v| v`, then saturation at `ū_a`.
 //!
 //! Culling: a defender or face farther than its term's reach (`min(sensing radius, blending
-//! outer radius)`) contributes exactly 0 and is skipped: defenders by squared distance; faces
+//! outer radius)`) contributes exactly 0 and is skipped: defenders first, once per step, by
+//! their position against the attackers' box grown by the reach, then by squared distance; faces
 //! first by their corner box against the attackers' box grown by the reach (a few comparisons per
 //! face and step, so faces out of every attacker's reach cost almost nothing), then through a
 //! uniform grid over the remaining faces' bounding spheres (`SphereGrid`), then by sphere and
@@ -253,15 +254,37 @@ impl LeaderFollowerParams {
     }
 }
 
-/// Distance bounds of one attached face within reach of the swarm: its index in
-/// [`AttackerView::net_faces`], bounding sphere and plane `n̂ · x = plane_offset`.
+/// The plane `n̂ · x = plane_offset_m` [world] of one attached face within reach of the swarm and
+/// the face's index in [`AttackerView::net_faces`]; its bounding sphere is at the same index of
+/// `LeaderFollower::face_spheres`.
 #[derive(Debug, Clone, Copy)]
-struct FaceBound {
+struct FacePlane {
     face: usize,
-    centre: Vec3,
-    radius: f64,
     normal: Vec3,
-    plane_offset: f64,
+    plane_offset_m: f64,
+}
+
+/// Insert `(key, value)` into `slots` (sorted by ascending key) if its key is below the last
+/// slot's key, which is dropped: it goes after the slots with an equal key, so the slots hold
+/// the `slots.len()` smallest keys offered, equal keys in the order offered (a stable sort's
+/// first elements; property test `insert_k_smallest_is_a_stable_sort_prefix`). A NaN key is
+/// never inserted.
+fn insert_k_smallest<T: Copy>(slots: &mut [(f64, T)], key: f64, value: T) {
+    let k = slots.len();
+    // Most keys offered lose to the last slot: one comparison (`!(x < y)` also rejects NaN).
+    if !slots.last().is_some_and(|last| key < last.0) {
+        return;
+    }
+    let mut slot = k;
+    while slot > 0 && slots[slot - 1].0 > key {
+        if slot < k {
+            slots[slot] = slots[slot - 1];
+        }
+        slot -= 1;
+    }
+    if slot < k {
+        slots[slot] = (key, value);
+    }
 }
 
 /// A neighbour link of the formation graph.
@@ -280,11 +303,18 @@ pub struct LeaderFollower {
     offsets_m: Vec<Vec3>,
     links: Vec<Vec<Link>>,
     leader_accel_mps2: Vec3,
-    face_bounds: Vec<FaceBound>,
+    /// Per step, shared by every attacker: the planes of the faces within reach of the swarm.
+    face_planes: Vec<FacePlane>,
+    /// Per step, by the index of `face_planes`: their bounding spheres (centre [m; world],
+    /// radius [m]), and the grid over them.
     face_spheres: Vec<(Vec3, f64)>,
     face_grid: SphereGrid,
-    /// Scratch of [`Self::net_term`]: (plane distance [m], face bound index) per candidate face.
+    /// Scratch of [`Self::net_term`]: (plane distance [m], face plane index) per candidate face,
+    /// the first [`Self::collect_candidates`] entries.
     candidates: Vec<(f64, usize)>,
+    net_scratch: NetTermScratch,
+    /// Per step: [`Self::select_defenders_in_reach`]'s (position [m; world], id).
+    defenders_in_reach: Vec<(Vec3, usize)>,
     /// Scratch of [`Self::formation_terms`]: each attacker's formation term [m/s²; world].
     formation_mps2: Vec<Vec3>,
 }
@@ -327,10 +357,12 @@ impl LeaderFollower {
             offsets_m,
             links,
             leader_accel_mps2: Vec3::ZERO,
-            face_bounds: Vec::new(),
+            face_planes: Vec::new(),
             face_spheres: Vec::new(),
             face_grid: SphereGrid::default(),
             candidates: Vec::new(),
+            net_scratch: NetTermScratch::default(),
+            defenders_in_reach: Vec::new(),
             formation_mps2: Vec::new(),
         }
     }
@@ -392,17 +424,48 @@ impl LeaderFollower {
         }
     }
 
-    /// Repulsion of attacker `i` from the defenders it senses.
+    /// Repulsion of attacker `i` from the defenders it senses: those within
+    /// [`Self::defender_range_m`] (squared distance below its square), in ascending id, among
+    /// [`Self::select_defenders_in_reach`]'s.
     fn defender_term(&self, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
-        let range = self.params.raw.sensing_radius_m.min(self.params.defender.blend_outer_m);
+        let range = self.defender_range_m();
         let mut u = Vec3::ZERO;
-        for (rj, vj) in view.defender_positions_m.iter().zip(view.defender_velocities_mps) {
-            if ri.distance_squared(*rj) < range * range {
-                u += avoidance_accel(ri, vi, *rj, *vj, &self.params.defender);
+        for &(rj, j) in &self.defenders_in_reach {
+            if ri.distance_squared(rj) < range * range {
+                u += avoidance_accel(ri, vi, rj, view.defender_velocities_mps[j], &self.params.defender);
             }
         }
         u
+    }
+
+    /// Reach of the defender term: defenders at or beyond it contribute nothing.
+    fn defender_range_m(&self) -> f64 {
+        self.params.raw.sensing_radius_m.min(self.params.defender.blend_outer_m)
+    }
+
+    /// The defenders that may be within [`Self::defender_range_m`] of some attacker (position
+    /// [m; world], id), in ascending id, into `self.defenders_in_reach` (once per step, for every
+    /// attacker). A defender farther along some axis than the reach plus a round-off margin (1e-9
+    /// of the reach and the coordinates, far above one rounding) from the attackers' box (`swarm_box`,
+    /// given) is at
+    /// least the reach from every attacker along that axis, in floating point too (rounding is
+    /// monotone), so its squared distance is at least the reach's square and
+    /// [`Self::defender_term`] would skip it: the term is unchanged (property test
+    /// `defender_term_equals_every_defender_sum`).
+    fn select_defenders_in_reach(&mut self, view: &AttackerView<'_>, (lo, hi): (Vec3, Vec3)) {
+        let range = self.defender_range_m();
+        let grow = Vec3::splat(range + 1e-9 * (1.0 + range + lo.abs().max(hi.abs()).max_element()));
+        let (lo, hi) = (lo - grow, hi + grow);
+        let n = view.defender_positions_m.len().min(view.defender_velocities_mps.len());
+        self.defenders_in_reach.clear();
+        self.defenders_in_reach.extend(
+            view.defender_positions_m[..n]
+                .iter()
+                .enumerate()
+                .filter(|(_, r)| !(r.cmplt(lo) | r.cmpgt(hi)).any())
+                .map(|(j, r)| (*r, j)),
+        );
     }
 
     /// Reach of the net term: faces farther than this from an attacker contribute exactly 0.
@@ -411,19 +474,19 @@ impl LeaderFollower {
     }
 
     /// Bounds (bounding sphere and plane) of the attached faces that may be within reach of some
-    /// attacker, and the grid over them. A face whose corner box misses the attackers' box grown
-    /// by the reach is out of every attacker's reach (its closest point would lie in both boxes);
-    /// faces naming a defender out of range are skipped.
-    fn build_face_bounds(&mut self, view: &AttackerView<'_>) {
-        self.face_bounds.clear();
+    /// attacker, and the grid over them. A face whose corner box misses the attackers' box
+    /// (`swarm_box`, given) grown by the reach is out of every attacker's reach (its closest point
+    /// would lie in both boxes); faces naming a defender out of range are skipped.
+    fn build_face_bounds(&mut self, view: &AttackerView<'_>, (lo, hi): (Vec3, Vec3)) {
         let reach = Vec3::splat(self.net_range_m());
-        let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
-        for r in view.positions_m {
-            lo = lo.min(*r);
-            hi = hi.max(*r);
-        }
-        // (`min`/`max` skip a NaN position; such an attacker senses no face: `for_each_near`.)
         let (lo, hi) = (lo - reach, hi + reach);
+        // Written by index into room for every face, then cut to the count: no growth check (and
+        // its register spills) per face.
+        let n_faces = view.net_faces.len();
+        self.face_planes.resize(n_faces, FacePlane { face: 0, normal: Vec3::ZERO, plane_offset_m: 0.0 });
+        self.face_spheres.resize(n_faces, (Vec3::ZERO, 0.0));
+        let mut count = 0;
+        let mut max_radius = 0.0f64;
         for (f, face) in view.net_faces.iter().enumerate() {
             let Some([a, b, c]) = face_corners(view, *face) else { continue };
             if a.min(b).min(c).cmpgt(hi).any() || a.max(b).max(c).cmplt(lo).any() {
@@ -431,59 +494,61 @@ impl LeaderFollower {
             }
             let centre = (a + b + c) / 3.0;
             let radius = centre.distance(a).max(centre.distance(b)).max(centre.distance(c));
-            let normal = (b - a).cross(c - a).normalize_or_zero();
-            self.face_bounds.push(FaceBound { face: f, centre, radius, normal, plane_offset: normal.dot(a) });
+            let normal = unit_or_zero((b - a).cross(c - a));
+            self.face_planes[count] = FacePlane { face: f, normal, plane_offset_m: normal.dot(a) };
+            self.face_spheres[count] = (centre, radius);
+            count += 1;
+            max_radius = max_radius.max(radius);
         }
-        self.face_spheres.clear();
-        self.face_spheres.extend(self.face_bounds.iter().map(|b| (b.centre, b.radius)));
-        let max_radius = self.face_spheres.iter().map(|s| s.1).fold(0.0, f64::max);
+        self.face_planes.truncate(count);
+        self.face_spheres.truncate(count);
         self.face_grid.rebuild(&self.face_spheres, (2.0 * max_radius).max(1.0));
     }
 
     /// The candidate faces of attacker position `ri` for a reach of `range`, in the grid's
     /// visiting order, each with its plane distance `|n̂ · ri − plane_offset|` (the lower bound
-    /// both passes of [`Self::net_term`] test, evaluated once), into `self.candidates`.
-    fn collect_candidates(&mut self, ri: Vec3, range: f64) {
-        let (bounds, candidates) = (&self.face_bounds, &mut self.candidates);
-        candidates.clear();
+    /// both passes of [`Self::net_term`] test, evaluated once), into the first entries of
+    /// `self.candidates` (returns how many), and
+    /// the k candidates with the nearest planes into `net_scratch.nearest` (`(∞, usize::MAX)`
+    /// where there are fewer), picked in the same pass, the first visited of equal planes first.
+    fn collect_candidates(&mut self, ri: Vec3, range: f64) -> usize {
+        let k = self.params.raw.net_faces_considered;
+        let nearest = &mut self.net_scratch.nearest[..k];
+        nearest.fill((f64::INFINITY, usize::MAX));
+        let (planes, candidates) = (&self.face_planes, &mut self.candidates);
+        // Room for every face (the grid visits each at most once), written by index: no growth
+        // check per candidate.
+        if candidates.len() < planes.len() {
+            candidates.resize(planes.len(), (0.0, 0));
+        }
+        let mut count = 0;
         self.face_grid.for_each_near(ri, range, |m| {
-            let fb = &bounds[m];
-            candidates.push(((fb.normal.dot(ri) - fb.plane_offset).abs(), m));
+            let fp = &planes[m];
+            let plane = (fp.normal.dot(ri) - fp.plane_offset_m).abs();
+            candidates[count] = (plane, m);
+            count += 1;
+            insert_k_smallest(nearest, plane, m);
         });
+        count
     }
 
     /// An upper bound [m] of the k-th smallest distance from `ri` to a face within `range`: the
-    /// largest exact distance to the k candidates whose planes are nearest (`+∞` with fewer than
-    /// k candidates; for an attacker inside a closed convex net the nearest plane is the nearest
-    /// face's). Only prunes: a face farther than it is not among the k nearest,
-    /// so the net term is unchanged, but the scan then computes few closest points
-    /// (`docs/performance.md`). The seeds' closest points (face bound, point, weights) are kept
-    /// in `seeds` for the scan to reuse (the same function of the same inputs).
-    fn k_nearest_upper_bound(
-        &self,
-        view: &AttackerView<'_>,
-        ri: Vec3,
-        seeds: &mut [SeedPoint; MAX_NET_FACES_CONSIDERED],
-    ) -> f64 {
+    /// largest exact distance to the k candidates whose planes are nearest, `net_scratch.nearest`
+    /// (`+∞` with fewer than k candidates; for an attacker inside a closed convex net the nearest
+    /// plane is the nearest face's). Only prunes: a face farther than it is not among the k
+    /// nearest, so the net term is unchanged, but the scan then computes few closest points
+    /// (`docs/performance.md`). The seeds' closest points (face plane index, point, weights) are
+    /// kept in `net_scratch.seeds` for the scan to reuse (the same function of the same inputs).
+    fn k_nearest_upper_bound(&mut self, view: &AttackerView<'_>, ri: Vec3) -> f64 {
         let k = self.params.raw.net_faces_considered;
-        let mut nearest = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
-        for &(plane, m) in &self.candidates {
-            let mut slot = k;
-            while slot > 0 && nearest[slot - 1].0 > plane {
-                if slot < k {
-                    nearest[slot] = nearest[slot - 1];
-                }
-                slot -= 1;
-            }
-            if slot < k {
-                nearest[slot] = (plane, m);
-            }
-        }
+        let NetTermScratch { nearest, seeds, .. } = &mut self.net_scratch;
+        seeds[..k].fill(SeedPoint::NONE);
+        let planes = &self.face_planes;
         nearest[..k]
             .iter()
-            .zip(seeds.iter_mut())
+            .zip(seeds[..k].iter_mut())
             .try_fold(0.0f64, |upper, (&(_, m), seed)| {
-                let face = view.net_faces[self.face_bounds.get(m)?.face];
+                let face = view.net_faces[planes.get(m)?.face];
                 let [a, b, c] = face_corners(view, face)?;
                 let (x, w) = closest_point_on_triangle(ri, a, b, c);
                 *seed = SeedPoint { bound: m, point: x, weights: w };
@@ -497,22 +562,25 @@ impl LeaderFollower {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
         let k = self.params.raw.net_faces_considered;
         let range = self.net_range_m();
-        // The k nearest (distance, β position, β velocity), sorted by distance.
-        let mut best = [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED];
-        let mut count = 0;
-        self.collect_candidates(ri, range);
-        let mut seeds = [SeedPoint::NONE; MAX_NET_FACES_CONSIDERED];
-        let upper = self.k_nearest_upper_bound(view, ri, &mut seeds);
+        let n_candidates = self.collect_candidates(ri, range);
+        let upper = self.k_nearest_upper_bound(view, ri);
         // The plane's lower bound first (no square root): beyond `upper` the face is beaten by k
         // others (1e-9 relative and absolute slack for round-off), at or beyond the limit it fails.
         let beaten = upper * (1.0 + 1e-9) + 1e-9;
-        for &(plane, m) in &self.candidates {
-            let fb = &self.face_bounds[m];
+        let NetTermScratch { seeds, best, .. } = &mut self.net_scratch;
+        let (seeds, best) = (&seeds[..k], &mut best[..k]);
+        best.fill((f64::INFINITY, Vec3::ZERO, Vec3::ZERO));
+        let mut count = 0;
+        for &(plane, m) in &self.candidates[..n_candidates] {
             let limit = range.min(best[k - 1].0);
-            if plane > beaten || plane >= limit || ri.distance(fb.centre) - fb.radius >= limit {
+            if plane > beaten || plane >= limit {
                 continue;
             }
-            let face = view.net_faces[fb.face];
+            let (centre, radius) = self.face_spheres[m];
+            if ri.distance(centre) - radius >= limit {
+                continue;
+            }
+            let face = view.net_faces[self.face_planes[m].face];
             let Some([a, b, c]) = face_corners(view, face) else { continue };
             let (x, w) = match seeds.iter().find(|s| s.bound == m) {
                 Some(seed) => (seed.point, seed.weights),
@@ -551,6 +619,49 @@ impl SeedPoint {
     const NONE: Self = Self { bound: usize::MAX, point: Vec3::ZERO, weights: [0.0; 3] };
 }
 
+/// Scratch of [`LeaderFollower::net_term`], kept between attackers so that each resets only its
+/// first k entries (k = `net_faces_considered`).
+#[derive(Debug, Clone)]
+struct NetTermScratch {
+    /// The k candidates with the nearest planes: (plane distance [m], face plane index).
+    nearest: [(f64, usize); MAX_NET_FACES_CONSIDERED],
+    /// The upper bound's closest points.
+    seeds: [SeedPoint; MAX_NET_FACES_CONSIDERED],
+    /// The k nearest faces: (distance [m], β position [m; world], β velocity [m/s; world]),
+    /// sorted by distance.
+    best: [(f64, Vec3, Vec3); MAX_NET_FACES_CONSIDERED],
+}
+
+impl Default for NetTermScratch {
+    fn default() -> Self {
+        Self {
+            nearest: [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED],
+            seeds: [SeedPoint::NONE; MAX_NET_FACES_CONSIDERED],
+            best: [(f64::INFINITY, Vec3::ZERO, Vec3::ZERO); MAX_NET_FACES_CONSIDERED],
+        }
+    }
+}
+
+/// The bounding box `(lo, hi)` [m; world] of the attackers at finite positions (an attacker
+/// elsewhere senses no face and no defender: its distances are not finite); none gives
+/// `(+∞, −∞)`. (glam's `min`/`max` keep a NaN operand on one side, so it must not reach them.)
+fn swarm_box(positions_m: &[Vec3]) -> (Vec3, Vec3) {
+    let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+    for r in positions_m.iter().filter(|r| r.is_finite()) {
+        lo = lo.min(*r);
+        hi = hi.max(*r);
+    }
+    (lo, hi)
+}
+
+/// `v / |v|`, or zero where that is not finite or not positive: glam's `normalize_or_zero`, bit
+/// for bit (`v × (1/|v|)` when `0 < 1/|v| < ∞`; property test
+/// `unit_or_zero_is_glams_normalize_or_zero`), its finiteness test as two comparisons.
+fn unit_or_zero(v: Vec3) -> Vec3 {
+    let rcp = 1.0 / v.length();
+    if rcp > 0.0 && rcp < f64::INFINITY { v * rcp } else { Vec3::ZERO }
+}
+
 /// A face's corner positions, `None` if an index is out of range.
 fn face_corners(view: &AttackerView<'_>, [j, k, l]: [usize; 3]) -> Option<[Vec3; 3]> {
     let d = view.defender_positions_m;
@@ -563,7 +674,9 @@ impl AttackerPolicy for LeaderFollower {
         if n == 0 {
             return;
         }
-        self.build_face_bounds(view);
+        let swarm = swarm_box(view.positions_m);
+        self.build_face_bounds(view, swarm);
+        self.select_defenders_in_reach(view, swarm);
         self.formation_terms(view);
         let (cd, u_max) = (self.limits.drag_coeff(), self.limits.max_accel_mps2());
         for (i, u_out) in out.iter_mut().enumerate().take(n) {
@@ -705,6 +818,20 @@ mod tests {
         u
     }
 
+    /// The defender term over every defender, in id order (the form before
+    /// [`LeaderFollower::select_defenders_in_reach`]).
+    fn defender_term_every_defender(pol: &LeaderFollower, view: &AttackerView<'_>, i: usize) -> Vec3 {
+        let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
+        let range = pol.defender_range_m();
+        let mut u = Vec3::ZERO;
+        for (rj, vj) in view.defender_positions_m.iter().zip(view.defender_velocities_mps) {
+            if ri.distance_squared(*rj) < range * range {
+                u += avoidance_accel(ri, vi, *rj, *vj, &pol.params.defender);
+            }
+        }
+        u
+    }
+
     /// The net term by brute force: every face's closest point, the k nearest within reach.
     fn net_term_brute_force(pol: &LeaderFollower, view: &AttackerView<'_>, i: usize) -> Vec3 {
         let (ri, vi) = (view.positions_m[i], view.velocities_mps[i]);
@@ -752,6 +879,95 @@ mod tests {
             }
         }
 
+        /// Claim: `unit_or_zero` is glam's `normalize_or_zero` bit for bit, for vectors of any
+        /// scale (tiny, huge, zero, infinite or NaN components included).
+        #[test]
+        fn unit_or_zero_is_glams_normalize_or_zero(
+            xyz in proptest::array::uniform3(proptest::prop_oneof![
+                -1e3..1e3f64,
+                proptest::strategy::Strategy::prop_map(-330..330i32, |e| 10f64.powi(e)),
+                proptest::strategy::Just(0.0),
+                proptest::strategy::Just(-0.0),
+                proptest::strategy::Just(f64::INFINITY),
+                proptest::strategy::Just(f64::NAN),
+                proptest::strategy::Just(f64::MIN_POSITIVE),
+            ]),
+        ) {
+            let v = Vec3::from_array(xyz);
+            proptest::prop_assert_eq!(
+                unit_or_zero(v).to_array().map(f64::to_bits),
+                v.normalize_or_zero().to_array().map(f64::to_bits)
+            );
+        }
+
+        /// Claim (`insert_k_smallest` keeps the k smallest, stably): offering keys one by one
+        /// (repeats and NaN among them) leaves the first k of a stable sort of the non-NaN keys,
+        /// each with the position it was offered at, and `(∞, usize::MAX)` beyond them.
+        #[test]
+        fn insert_k_smallest_is_a_stable_sort_prefix(
+            keys in proptest::collection::vec(proptest::prop_oneof![
+                proptest::strategy::Strategy::prop_map(0..6u8, f64::from),
+                -1e3..1e3f64,
+                proptest::strategy::Just(f64::NAN),
+                proptest::strategy::Just(f64::INFINITY),
+            ], 0..40),
+            k in 1..=MAX_NET_FACES_CONSIDERED,
+        ) {
+            let mut slots = [(f64::INFINITY, usize::MAX); MAX_NET_FACES_CONSIDERED];
+            for (m, key) in keys.iter().enumerate() {
+                insert_k_smallest(&mut slots[..k], *key, m);
+            }
+            let mut sorted: Vec<(f64, usize)> =
+                keys.iter().copied().enumerate().filter(|(_, x)| !x.is_nan()).map(|(m, x)| (x, m)).collect();
+            sorted.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap_or(std::cmp::Ordering::Equal));
+            // An infinite key offered to a slot still holding the initial (∞, usize::MAX) is not
+            // below it: such slots keep the initial value.
+            sorted.retain(|x| x.0 < f64::INFINITY);
+            sorted.resize(sorted.len().max(k), (f64::INFINITY, usize::MAX));
+            proptest::prop_assert_eq!(&slots[..k], &sorted[..k]);
+        }
+
+        /// Claim (the per-step defender selection is exact): the defender term over the selected
+        /// defenders equals the sum over every defender bit for bit, for defenders anywhere, at
+        /// the reach from an attacker along an axis give or take a few ulps (the box's edge), or
+        /// NaN; attackers spread or together, one of them possibly NaN.
+        #[test]
+        fn defender_term_equals_every_defender_sum(
+            attackers in proptest::collection::vec((-100.0..100.0f64, -100.0..100.0f64, -100.0..100.0f64), 1..8),
+            defenders in proptest::collection::vec((0..8usize, 0..3usize, -4i64..=4, -300.0..300.0f64, 0..10u8), 0..30),
+            nan_attacker in proptest::bool::ANY,
+        ) {
+            let mut r: Vec<Vec3> = attackers.iter().map(|(x, y, z)| Vec3::new(*x, *y, *z)).collect();
+            let v: Vec<Vec3> = (0..r.len()).map(|j| Vec3::new(1.0, (j % 3) as f64, -0.5)).collect();
+            let mut pol = LeaderFollower::new(&LeaderFollowerParams::default().check().unwrap(), limits(), &r);
+            let range = pol.defender_range_m();
+            let d: Vec<Vec3> = defenders.iter().map(|&(a, axis, ulps, free, kind)| {
+                let base = r[a % r.len()];
+                match kind {
+                    0 => Vec3::NAN,
+                    1..=3 => Vec3::new(free, -free, 0.5 * free),
+                    _ => {
+                        // At the reach along one axis (a few ulps in or out), the others at the attacker's.
+                        let mut p = base.to_array();
+                        let edge = if kind % 2 == 0 { p[axis] + range } else { p[axis] - range };
+                        p[axis] = f64::from_bits((edge.to_bits() as i64 + ulps) as u64);
+                        Vec3::from_array(p)
+                    }
+                }
+            }).collect();
+            let dv: Vec<Vec3> = (0..d.len()).map(|j| Vec3::new(-1.0, 0.5 * (j % 4) as f64, 2.0)).collect();
+            if nan_attacker && r.len() > 1 {
+                r[1] = Vec3::new(f64::NAN, 0.0, 0.0);
+            }
+            let view = view(&r, &v, &d, &dv, &[], true);
+            pol.select_defenders_in_reach(&view, swarm_box(&r));
+            for i in 0..r.len() {
+                let fast = pol.defender_term(&view, i);
+                let slow = defender_term_every_defender(&pol, &view, i);
+                proptest::prop_assert_eq!(fast.to_array().map(f64::to_bits), slow.to_array().map(f64::to_bits), "attacker {}", i);
+            }
+        }
+
         /// Claim (culling is exact): with faces culled by the swarm box, the grid and the distance
         /// bounds, the net term equals the brute-force k-nearest-faces sum, for a net near the
         /// swarm (in and out of reach) plus a second net far away, each attacker on its own.
@@ -781,7 +997,7 @@ mod tests {
             let p = LeaderFollowerParams { net_faces_considered: k, ..LeaderFollowerParams::default() };
             let mut pol = LeaderFollower::new(&p.check().unwrap(), limits(), &r);
             let view = view(&r, &v, &d, &dv, &faces, true);
-            pol.build_face_bounds(&view);
+            pol.build_face_bounds(&view, swarm_box(&r));
             for i in 0..r.len() {
                 let fast = pol.net_term(&view, i);
                 let slow = net_term_brute_force(&pol, &view, i);
@@ -831,12 +1047,12 @@ mod tests {
         let faces = [[3, 4, 5], [0, 1, 2]];
         // Isolate the net term: place the corners beyond the defender range is impossible here,
         // so compare against the defender term alone.
-        pol.build_face_bounds(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
+        pol.build_face_bounds(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), swarm_box(&r));
         let net = pol.net_term(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), 0);
         assert!(net.z > 0.0 && net.x.abs() < 1e-12 && net.y.abs() < 1e-12, "{net}");
         let p2 = LeaderFollowerParams { net_faces_considered: 2, ..LeaderFollowerParams::default() };
         let mut pol2 = LeaderFollower::new(&p2.check().unwrap(), limits(), &r);
-        pol2.build_face_bounds(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true));
+        pol2.build_face_bounds(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), swarm_box(&r));
         let both = pol2.net_term(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), 0);
         assert!(both.z < net.z && both.z > 0.0, "{both} vs {net}");
         pol.commands(&view(&r, &v, &c, &[Vec3::ZERO; 6], &faces, true), &mut u);
