@@ -110,8 +110,9 @@ pub struct DefenceState {
     /// Re-clusterings in a row without a change since the last change.
     #[serde(default)]
     pub quiet_ticks: u32,
-    /// Whether the swarm has shown it evades (a team re-planned its gathering, fell behind in
-    /// seeking, or re-sought after a failed close test): teams then keep beaters.
+    /// Whether the swarm has shown it evades (its cluster receded out of a seeking net's reach, or
+    /// stalled seeking while receding, or split while enclosed, or failed a close test): teams then
+    /// keep beaters (`docs/paper_map.md`, "Beaters").
     #[serde(default)]
     pub evasive: bool,
     /// Whether the teams must be re-allocated with beaters (set when the swarm is first seen to

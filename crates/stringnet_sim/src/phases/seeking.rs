@@ -67,10 +67,9 @@ impl Seeking {
         self.body.body_z().dot(estimate_centre_m - self.body.position_m) < 0.0
     }
 
-    /// Whether the cluster has receded from the plane, more than [`EVASION_GAP_FACTOR`] ρ_sn ahead
-    /// of it, for [`RECEDING_EVASION_S`] without a break
-    /// by `t_s`: it evades the net (the defence then keeps beaters, `docs/paper_map.md`,
-    /// "Beaters").
+    /// Whether by `t_s` the cluster has receded from the plane, more than [`EVASION_GAP_FACTOR`]
+    /// ρ_sn ahead of it, for [`RECEDING_EVASION_S`] without a break: it evades the net (the defence
+    /// then keeps beaters, `docs/paper_map.md`, "Beaters").
     pub fn evaded(&self, t_s: f64) -> bool {
         self.receding_since_s.is_some_and(|t0| t_s - t0 >= RECEDING_EVASION_S)
     }
