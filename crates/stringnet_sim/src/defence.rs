@@ -47,6 +47,12 @@ pub const BEATER_MARGIN_M: f64 = 30.0;
 /// Radius [m] of the ring the beaters (and the picket) spread on across their axis.
 pub const RING_RADIUS_M: f64 = 15.0;
 
+/// Gain [1/s] of the beaters' approach to their station.
+pub const BEATER_APPROACH_GAIN_PER_S: f64 = 0.1;
+
+/// The fastest a beater's reference moves, as a fraction of the defenders' terminal speed.
+pub const BEATER_SPEED_FRACTION: f64 = 0.9;
+
 /// One cluster as the defence remembers it between re-plans.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackedCluster {
@@ -386,9 +392,9 @@ pub fn picket_point_m(
     ring_point_m(cluster_centre_m + standoff * axis, axis, k, n)
 }
 
-/// Where beater `k` of `n` holds behind a cluster at `cluster_centre_m` of radius
-/// `cluster_radius_m`, whose team's net opens along the unit `opening_axis` (from the net toward
-/// the cluster) with sphere radius `rho_sn_m` (`docs/paper_map.md`, "Beaters"): at
+/// Where beater `k` of `n` holds behind a cluster at `cluster_centre_m` whose team's net is
+/// designed for radius `design_radius_m` (ρ) and opens along the unit `opening_axis` (from the
+/// net toward the cluster) with sphere radius `rho_sn_m` (`docs/paper_map.md`, "Beaters"): at
 /// `d = ρ_sn + 2 (ρ + m)` beyond the cluster's centre on the axis, so that the smallest ball
 /// around the hemisphere (its apex `ρ_sn` before the centre) and the beaters has its centre
 /// `ρ + m` behind the cluster (the wider plane at the end of seeking still puts it past the
@@ -398,19 +404,13 @@ pub fn beater_point_m(
     cluster_centre_m: Vec3,
     opening_axis: Vec3,
     rho_sn_m: f64,
-    cluster_radius_m: f64,
+    design_radius_m: f64,
     k: usize,
     n: usize,
 ) -> Vec3 {
-    let d = rho_sn_m + 2.0 * (cluster_radius_m + BEATER_MARGIN_M);
+    let d = rho_sn_m + 2.0 * (design_radius_m + BEATER_MARGIN_M);
     ring_point_m(cluster_centre_m + d * opening_axis, opening_axis, k, n)
 }
-
-/// Gain [1/s] of the beaters' approach to their station.
-pub const BEATER_APPROACH_GAIN_PER_S: f64 = 0.1;
-
-/// The fastest a beater's reference moves, as a fraction of the defenders' terminal speed.
-pub const BEATER_SPEED_FRACTION: f64 = 0.9;
 
 /// A beater's reference: its station, moving with the cluster at `cluster_velocity_mps` plus an
 /// approach `k (station − r)`, the sum capped at [`BEATER_SPEED_FRACTION`] of `max_speed_mps`

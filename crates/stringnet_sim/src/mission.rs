@@ -929,8 +929,9 @@ impl Mission {
                 scratch.uses_enclosing_pd[j] = enclosing;
                 in_team[j] = true;
             }
-            // Beaters hold behind the cluster while the net is still to close on it; other
-            // reserves (and beaters once the team herds) wait where they started.
+            // Once the team keeps beaters, every reserve beats (also one left over from the
+            // admissible subset) while the net is still to close on its cluster; otherwise, and
+            // once the team herds, reserves wait where they started.
             let beating = team.design.beaters > 0 && !matches!(team.phase, Phase::Herding(_));
             let axis = team.opening_axis().unwrap_or_else(|| {
                 // Before its first plan: the net will face the cluster from `P`'s side.

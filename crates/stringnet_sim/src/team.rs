@@ -114,7 +114,7 @@ pub struct Team {
 impl Team {
     /// The unit axis [world] along which the team's net opens (body z: from the plane or the
     /// hemisphere's apex toward its cluster), once it has a formation; `None` while it holds
-    /// before its first plan, and in herding.
+    /// before its first plan, and in herding (callers choose their own fallback).
     pub fn opening_axis(&self) -> Option<Vec3> {
         match &self.phase {
             Phase::Gathering(_) => self.plan.as_ref().map(|p| p.world_from_body * Vec3::Z),

@@ -28,6 +28,8 @@ struct Checked {
     in_safe_area_at_end: Vec<bool>,
     gathering_infeasible: bool,
     min_gap_to_p_m: f64,
+    /// Whether the defence saw the swarm evade (and kept beaters).
+    evasive: bool,
 }
 
 fn run_checked(name: &str) -> Checked {
@@ -179,6 +181,7 @@ fn run_checked_scenario(scenario: Scenario) -> Checked {
             .collect(),
         gathering_infeasible: mission.world.gathering_infeasible,
         min_gap_to_p_m: mission.world.metrics.min_attacker_gap_to_p_m,
+        evasive: mission.world.defence.evasive,
     }
 }
 
@@ -188,6 +191,9 @@ fn assert_herded_cleanly(name: &str) -> Checked {
     assert_eq!(c.outcome, Outcome::Herded, "{name}");
     assert!(c.fates.iter().all(|f| f.fate == Fate::Herded), "{name}: not every attacker herded");
     assert!(c.in_safe_area_at_end.iter().all(|e| *e), "{name}: not all inside S at the end");
+    // None of the non-adversarial swarms evades: no team keeps beaters, the runs are the paper's
+    // closed loop as before (docs/paper_map.md, "Beaters").
+    assert!(!c.evasive, "{name}: seen to evade");
     c
 }
 
@@ -195,11 +201,8 @@ fn assert_herded_cleanly(name: &str) -> Checked {
 fn default_scenario_is_herded_with_every_invariant_held() {
     let c = assert_herded_cleanly("default");
     assert!(!c.gathering_infeasible);
-    // The paper's swarm never evades: its one team keeps every defender in its net, no beaters.
-    let mut mission = Mission::new(Scenario::default_embedded().expect("default")).expect("mission");
-    mission.run(|_, _| {});
-    assert!(!mission.world.defence.evasive);
-    assert!(mission.world.teams.iter().all(|t| t.design.beaters == 0));
+    // The paper's swarm never evades (asserted by `assert_herded_cleanly`): its one team keeps
+    // every defender in its net.
 }
 
 #[test]
@@ -375,7 +378,8 @@ fn a_swarm_split_in_three_is_taken_by_three_teams() {
 
 #[test]
 fn a_scripted_red_team_is_herded() {
-    assert_adversarial_herded("scripted");
+    let m = assert_adversarial_herded("scripted");
+    assert!(!m.world.defence.evasive, "its groups fly their waypoints: no evasion seen");
 }
 
 #[test]
@@ -384,13 +388,15 @@ fn a_feinting_swarm_is_beaten_into_the_net() {
     // It recedes from the seeking net out of reach: the defence sees it evade and re-forms its
     // team with beaters behind the swarm (docs/paper_map.md, "Beaters").
     assert!(m.world.defence.evasive, "the feint must be seen to evade");
-    let beaten = m.world.teams.iter().filter(|t| !t.members.is_empty()).all(|t| t.design.beaters > 0);
-    assert!(beaten, "the team that herds kept beaters");
+    let herding: Vec<_> = m.world.teams.iter().filter(|t| !t.members.is_empty()).collect();
+    assert!(!herding.is_empty(), "a team herds");
+    assert!(herding.iter().all(|t| t.design.beaters > 0 && !t.reserves.is_empty()), "it kept beaters");
 }
 
 #[test]
 fn a_swarm_that_presses_on_the_closed_net_is_herded() {
-    assert_adversarial_herded("press");
+    let m = assert_adversarial_herded("press");
+    assert!(!m.world.defence.evasive, "it flies straight at P: no evasion seen");
 }
 
 #[test]

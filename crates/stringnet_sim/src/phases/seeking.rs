@@ -169,7 +169,7 @@ mod tests {
     use stringnet_math::Quat;
 
     #[test]
-    fn a_cluster_evades_once_it_recedes_out_of_reach_for_long_enough() {
+    fn recedes_follows_body_z_and_evaded_needs_receding_evasion_s_without_a_break() {
         let body = VirtualBody::at_rest(Vec3::ZERO, Quat::IDENTITY);
         let mut s = Seeking {
             body,
