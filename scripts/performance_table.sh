@@ -208,7 +208,7 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
   callgrind_rows "$profile_run"
   if [ -x "$base_target/release/stringnet" ]; then
     echo
-    echo "## Before (main at the start of the work, built into \`$(basename "$base_target")/\`)"
+    echo "## Before (main at the start of the work, built into a separate target directory, \$BASE_TARGET)"
     echo
     base_bench=$(ls -t "$base_target"/release/deps/mission-* 2>/dev/null | grep -v '\.d$' | head -1 || true)
     if [ -n "$base_bench" ]; then
@@ -278,6 +278,43 @@ Second round (2026-12-20), also exact, outputs byte-identical on every bundled s
   (`Sub`) and fast compression (same pixels; 482 → 507 kB on the default run); the replay page
   streamed to its file; a sample's time rounded once; the page's JSON escaping skips 16-byte blocks
   with nothing to escape (same page, byte for byte).
+
+Third round (2026-12-21, issue 14: the simulation itself), exact, outputs byte-identical
+(summary but `wall_time_s`, trajectory, events, net) on default, straight-to-goal, head-on,
+large-100v50 and the adversarial split-3 and press (large-200v100 too for the defender term):
+
+- **Attackers' nearest-face term**: the k nearest planes are picked while the candidates are
+  collected (one pass fewer; `insert_k_smallest`, property test against a stable sort), most
+  candidates rejected by one comparison with the k-th; the face planes and bounding spheres are
+  written once per step into two arrays shared by every attacker (the grid reads the spheres
+  without a copy). Callgrind `profile_run default` 1.306 → 1.288 G.
+- **Attackers' per-attacker scratch**: the k nearest planes, the upper bound's closest points and
+  the k nearest faces live in the policy between attackers and only their first k entries are
+  reset (k = 1 by default, where 8 were initialised per attacker); the candidates and the
+  per-step face arrays are written by index into room made once (no growth check, and none of
+  the register spills it forced, per face); the face normal's finiteness test as two
+  comparisons (`unit_or_zero`, bit-equal property test against glam's `normalize_or_zero`).
+  Callgrind `profile_run default` 1.288 → 1.260 G.
+- **Net contacts' face-box cull**: each corner's box over the step is taken once and a face's box
+  is the box of its three corners' boxes (the six-position box bit for bit for finite corners,
+  property test `grown_face_box_is_the_six_positions_box`); with a non-finite corner the full
+  path decides, as it already did for a non-finite attacker (the cull only ever skips it).
+  Callgrind `profile_run default` 1.260 → 1.251 G.
+- **Attackers' defender term**: once per step the defenders farther along some axis than the
+  reach (plus a round-off margin) from the attackers' box are left out (they are at least the
+  reach from every attacker in floating point too), so each attacker tests the rest, in id order
+  (bit-equal property test against the sum over every defender, defenders a few ulps either side
+  of the box's edge and NaN included). The box leaves out attackers at non-finite positions (they
+  sense nothing; glam's `min`/`max` would keep a NaN operand). Callgrind `profile_run
+  large-200v100 10` 2.956 → 2.612 G (defenders far from the swarm while gathering);
+  `profile_run default` 1.251 → 1.257 G (most defenders are within the box there, so the
+  selection costs a little more than it saves).
+- Tried and not kept (callgrind said no): the sphere scan of `SphereGrid` as parallel arrays
+  (its distance tests ran two at a time, but the copy into five arrays cost more than they
+  saved); skipping formation pairs beyond the separation range before `avoidance_accel` (the
+  extra test cost more than the zero additions it saved). Left as they are: the tracker's
+  `exp`/`ln` (already the cheapest exact form), RK4 (≈ 180 instructions per agent-step), and in
+  large-200v100 the gathering plan at setup (bottleneck assignment, ≈ 0.9 G of the first 10 s).
 NOTES
 } >"$work/performance.md"
 mv "$work/performance.md" "$out_md"
