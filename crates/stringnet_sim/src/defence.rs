@@ -11,6 +11,7 @@ use crate::phases::Phase;
 use crate::scenario::Scenario;
 use crate::team::Team;
 use crate::team_geometry::TeamDesign;
+use crate::tracking::{APPROACH_GAIN_PER_S, Reference, TRANSIT_SPEED_FRACTION};
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::allocation::{
@@ -46,12 +47,6 @@ pub const BEATER_MARGIN_M: f64 = 30.0;
 
 /// Radius [m] of the ring the beaters (and the picket) spread on across their axis.
 pub const RING_RADIUS_M: f64 = 15.0;
-
-/// Gain [1/s] of the beaters' approach to their station.
-pub const BEATER_APPROACH_GAIN_PER_S: f64 = 0.1;
-
-/// The fastest a beater's reference moves, as a fraction of the defenders' terminal speed.
-pub const BEATER_SPEED_FRACTION: f64 = 0.9;
 
 /// One cluster as the defence remembers it between re-plans.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -305,7 +300,6 @@ pub fn allocate(
 ) -> Result<Orders, AllocationError> {
     let s = &scenario.config.stringnet;
     let only = clusters.len() == 1 && rules.whole_swarm;
-    let beaters_per_team = rules.beaters_per_team;
     let v_a = scenario.attacker_limits.max_speed_mps();
     let rho_p = scenario.config.protected_area.radius_m;
     let demands_with = |margin_m: f64| -> Result<Vec<(TeamDemand, f64)>, AllocationError> {
@@ -370,7 +364,7 @@ pub fn allocate(
     for (t, min) in teams.iter_mut().zip(minimum) {
         t.defenders.sort_unstable();
         t.design.defenders = t.defenders.len();
-        t.design.beaters = beaters_per_team.min(t.defenders.len().saturating_sub(min));
+        t.design.beaters = rules.beaters_per_team.min(t.defenders.len().saturating_sub(min));
     }
     Ok(Orders { teams, reserves: spare, unserved: allocation.unserved })
 }
@@ -413,18 +407,18 @@ pub fn beater_point_m(
 }
 
 /// A beater's reference: its station, moving with the cluster at `cluster_velocity_mps` plus an
-/// approach `k (station − r)`, the sum capped at [`BEATER_SPEED_FRACTION`] of `max_speed_mps`
-/// (the tracker's bounded position loop alone would close a large gap only slowly).
+/// approach [`APPROACH_GAIN_PER_S`] × (station − r), the sum capped at [`TRANSIT_SPEED_FRACTION`]
+/// of `max_speed_mps`.
 pub fn beater_reference(
     station_m: Vec3,
     position_m: Vec3,
     cluster_velocity_mps: Vec3,
     max_speed_mps: f64,
-) -> crate::tracking::Reference {
-    let v = cluster_velocity_mps + BEATER_APPROACH_GAIN_PER_S * (station_m - position_m);
-    let cap = BEATER_SPEED_FRACTION * max_speed_mps;
+) -> Reference {
+    let v = cluster_velocity_mps + APPROACH_GAIN_PER_S * (station_m - position_m);
+    let cap = TRANSIT_SPEED_FRACTION * max_speed_mps;
     let velocity_mps = if v.length() > cap { v.normalize() * cap } else { v };
-    crate::tracking::Reference { position_m: station_m, velocity_mps, accel_mps2: Vec3::ZERO }
+    Reference { position_m: station_m, velocity_mps, accel_mps2: Vec3::ZERO }
 }
 
 /// Point `k` of `n` on the ring of [`RING_RADIUS_M`] around `centre_m` across the unit `axis`
@@ -612,7 +606,7 @@ mod tests {
     fn a_beaters_reference_closes_its_gap_at_a_capped_speed() {
         let (v_max, cluster_v) = (10.25, Vec3::new(-6.0, 0.0, 0.0));
         let far = beater_reference(Vec3::new(-500.0, 0.0, 0.0), Vec3::ZERO, cluster_v, v_max);
-        assert!((far.velocity_mps.length() - BEATER_SPEED_FRACTION * v_max).abs() < 1e-9);
+        assert!((far.velocity_mps.length() - TRANSIT_SPEED_FRACTION * v_max).abs() < 1e-9);
         assert!(far.velocity_mps.x < 0.0 && far.position_m == Vec3::new(-500.0, 0.0, 0.0));
         // On station it moves with the cluster.
         let on = beater_reference(Vec3::new(-5.0, 0.0, 0.0), Vec3::new(-5.0, 0.0, 0.0), cluster_v, v_max);

@@ -933,13 +933,15 @@ impl Mission {
             // admissible subset) while the net is still to close on its cluster; otherwise, and
             // once the team herds, reserves wait where they started.
             let beating = team.design.beaters > 0 && !matches!(team.phase, Phase::Herding(_));
-            let axis = team.opening_axis().unwrap_or_else(|| {
-                // Before its first plan: the net will face the cluster from `P`'s side.
-                (team.estimate.centre_m - derived.protected_centre_m).normalize_or(Vec3::X)
+            let axis = beating.then(|| {
+                team.opening_axis().unwrap_or_else(|| {
+                    // Before its first plan: the net will face the cluster from `P`'s side.
+                    (team.estimate.centre_m - derived.protected_centre_m).normalize_or(Vec3::X)
+                })
             });
             for (k, &j) in team.reserves.iter().enumerate() {
                 in_team[j] = true;
-                refs[j] = if beating {
+                refs[j] = if let Some(axis) = axis {
                     let station_m = beater_point_m(
                         team.estimate.centre_m,
                         axis,

@@ -423,11 +423,15 @@ fn bounding_sphere<'a>(points: impl Iterator<Item = &'a Vec3>) -> Option<(Vec3, 
 fn grown_face_box(corner_boxes: &[(Vec3, Vec3)], [j, k, l]: [usize; 3], skin_m: f64) -> Option<(Vec3, Vec3)> {
     let ((a_lo, a_hi), (b_lo, b_hi), (c_lo, c_hi)) =
         (corner_boxes.get(j)?, corner_boxes.get(k)?, corner_boxes.get(l)?);
-    let lo = a_lo.min(*b_lo).min(*c_lo);
-    let hi = a_hi.max(*b_hi).max(*c_hi);
+    Some(grown_box(a_lo.min(*b_lo).min(*c_lo), a_hi.max(*b_hi).max(*c_hi), skin_m))
+}
+
+/// The box `lo..hi` grown by `skin_m` and a round-off margin (1e-6 of its size and 1e-9 of its
+/// coordinates).
+fn grown_box(lo: Vec3, hi: Vec3, skin_m: f64) -> (Vec3, Vec3) {
     let margin =
         skin_m + 1e-6 * (hi - lo).max_element() + 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
-    Some((lo - Vec3::splat(margin), hi + Vec3::splat(margin)))
+    (lo - Vec3::splat(margin), hi + Vec3::splat(margin))
 }
 
 /// A face's corners at the start and at the end of the step; `None` if an index is out of range.
@@ -694,9 +698,7 @@ mod tests {
         let ([a0, b0, c0], [a1, b1, c1]) = face_corners(net, face)?;
         let lo = a0.min(b0).min(c0).min(a1.min(b1).min(c1));
         let hi = a0.max(b0).max(c0).max(a1.max(b1).max(c1));
-        let margin =
-            skin_m + 1e-6 * (hi - lo).max_element() + 1e-9 * (1.0 + lo.abs().max(hi.abs()).max_element());
-        Some((lo - Vec3::splat(margin), hi + Vec3::splat(margin)))
+        Some(grown_box(lo, hi, skin_m))
     }
 
     /// The face-box test with every path box tested against every face's six-position box (and

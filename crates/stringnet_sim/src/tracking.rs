@@ -71,6 +71,14 @@ fn combine(
     }
 }
 
+/// Gain [1/s] of the approach velocity a defender's reference adds to close a large gap to a point
+/// it must reach (a reserve to its slot, a beater to its station): the tracker's bounded
+/// position loop alone closes such gaps only slowly (`docs/paper_map.md`, "Faults", "Beaters").
+pub const APPROACH_GAIN_PER_S: f64 = 0.1;
+
+/// The fastest such an approaching reference moves, as a fraction of the defenders' terminal speed.
+pub const TRANSIT_SPEED_FRACTION: f64 = 0.9;
+
 /// A desired trajectory point `(ξ, η, η̇)` [world].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reference {

@@ -201,8 +201,6 @@ fn assert_herded_cleanly(name: &str) -> Checked {
 fn default_scenario_is_herded_with_every_invariant_held() {
     let c = assert_herded_cleanly("default");
     assert!(!c.gathering_infeasible);
-    // The paper's swarm never evades (asserted by `assert_herded_cleanly`): its one team keeps
-    // every defender in its net.
 }
 
 #[test]

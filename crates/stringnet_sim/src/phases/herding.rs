@@ -4,7 +4,7 @@
 
 use super::{CentreState, PhaseContext, Transition};
 use crate::team::Team;
-use crate::tracking::Reference;
+use crate::tracking::{APPROACH_GAIN_PER_S, Reference, TRANSIT_SPEED_FRACTION};
 use serde::{Deserialize, Serialize};
 use stringnet_math::dynamics::{TimeStep, rk4_step};
 use stringnet_math::herding_path::herding_guide_point;
@@ -79,7 +79,7 @@ impl Herding {
         let sphere = &ctx.geometry.formations.sphere_in_body;
         let accel = self.accel_cmd_mps2 - cd * self.velocity_mps.length() * self.velocity_mps;
         let b_d = ctx.scenario.config.stringnet.tracking_error_m;
-        let transit_max_mps = 0.9 * ctx.scenario.defender_limits.max_speed_mps();
+        let transit_max_mps = TRANSIT_SPEED_FRACTION * ctx.scenario.defender_limits.max_speed_mps();
         for (&j, &l) in team.members.iter().zip(&team.slot_of_member) {
             let slot_m = self.position_m + self.world_from_body * sphere[l];
             // A reserve joining after a loss flies to its slot: the slot's velocity plus an
@@ -87,7 +87,7 @@ impl Herding {
             let to_slot = slot_m - ctx.defenders[j].position_m;
             let approach_mps = if team.remesh_pending && to_slot.length() > b_d {
                 let room = (transit_max_mps - self.velocity_mps.length()).max(0.0);
-                to_slot.normalize_or_zero() * (0.1 * to_slot.length()).min(room)
+                to_slot.normalize_or_zero() * (APPROACH_GAIN_PER_S * to_slot.length()).min(room)
             } else {
                 Vec3::ZERO
             };
