@@ -17,6 +17,13 @@ use stringnet_math::gathering::{
     GatheringError, GatheringPlan, GatheringProblem, GatheringSettings, gathering_keep_out_m, plan_gathering,
 };
 
+/// Share of the planning bound `ū_plan` the chase gives the seeking body's position term; its
+/// velocity term, which also compensates drag (paper §IV-2 eq. 8), gets the rest. The drag then
+/// sets the chasing plane's speed, `√(c2/C_D)`: `√(0.85 · 16.8 / 0.2)` ≈ 8.5 m/s in the default
+/// scenario against the swarm's 6 m/s, where an even split (`c2 = ū_plan/2`) gave 6.5 m/s
+/// (`docs/paper_map.md`, "Closed-loop defence", Chase).
+pub const CHASE_POSITION_SHARE: f64 = 0.15;
+
 /// Quantities derived once from the scenario (nothing here changes during a run).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Derived {
@@ -33,9 +40,9 @@ pub struct Derived {
     pub avoidance: AvoidanceParams,
     /// Seeking translation gains.
     pub seek_translation: SeekTranslationGains,
-    /// Seeking translation gains while the cluster recedes from the plane: each term capped at
-    /// half the planning bound, so that the plane can catch a swarm that flies away at full speed
-    /// (`docs/paper_map.md`, "Closed-loop defence").
+    /// Seeking translation gains while the cluster recedes from the plane: the two terms share the
+    /// planning bound, [`CHASE_POSITION_SHARE`] to the position term, so that the plane can catch
+    /// a swarm that flies away at full speed (`docs/paper_map.md`, "Closed-loop defence", Chase).
     pub seek_chase: SeekTranslationGains,
     /// Seeking attitude gains.
     pub seek_attitude: AttitudeGains,
@@ -76,7 +83,7 @@ impl Derived {
         )?;
         let sk = &cfg.seeking;
         let cap = sk.cap_fraction_of_attacker_accel * cfg.attackers.max_accel_mps2;
-        let chase_cap = 0.5 * planning_limits.max_accel_mps2();
+        let chase_bound = planning_limits.max_accel_mps2();
         // Slot spacing vs avoidance (docs/paper_map.md, "Gathering cannot deadlock").
         let avoidance = AvoidanceParams::fitted_to_slots(geometry.formations.min_slot_separation_m())?;
         Ok(Derived {
@@ -89,8 +96,8 @@ impl Derived {
             seek_chase: SeekTranslationGains::new(
                 sk.position_gain,
                 sk.velocity_gain,
-                chase_cap.max(cap),
-                chase_cap.max(cap),
+                CHASE_POSITION_SHARE * chase_bound,
+                ((1.0 - CHASE_POSITION_SHARE) * chase_bound).max(cap),
             )?,
             seek_attitude: AttitudeGains::new(
                 sk.attitude_gain,
@@ -194,5 +201,47 @@ impl Derived {
             plane_radius_m: plane_radius_m * (1.0 + 1e-12),
             tolerance_m,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::virtual_body::{VirtualBody, seek_translation_accel};
+    use stringnet_math::Quat;
+
+    /// The gap [m] left after `duration_s` between a seeking body with `gains` and a target that
+    /// starts `gap_m` ahead of it and flies away at `speed_mps` (both moving at that speed).
+    fn gap_after_chase_m(d: &Derived, gains: &SeekTranslationGains, cd: f64, gap_m: f64, speed_mps: f64) -> f64 {
+        let mut body = VirtualBody::at_rest(Vec3::ZERO, Quat::IDENTITY);
+        body.velocity_mps = Vec3::X * speed_mps;
+        let mut target_m = Vec3::X * gap_m;
+        let target_v = Vec3::X * speed_mps;
+        let steps = (30.0 / d.dt.dt_s()).round() as usize;
+        for _ in 0..steps {
+            let accel = seek_translation_accel(&body, target_m, target_v, gains, cd);
+            body.step(accel, Vec3::ZERO, cd, d.dt);
+            target_m += d.dt.dt_s() * target_v;
+        }
+        target_m.x - body.position_m.x
+    }
+
+    #[test]
+    fn the_chasing_plane_outruns_a_swarm_at_full_speed() {
+        let s = Scenario::default_embedded().unwrap();
+        let d = Derived::from_scenario(&s).unwrap();
+        let (cd, v_a) = (s.config.drag_coeff, s.attacker_limits.max_speed_mps());
+        let plan = d.planning_limits.max_accel_mps2();
+        // The velocity term alone (drag compensation within its cap) holds the plane 2 m/s above
+        // the swarm's top speed; an even split of the bound did not.
+        assert!((d.seek_chase.c2_max_mps2 / cd).sqrt() > v_a + 2.0);
+        assert!((0.5 * plan / cd).sqrt() < v_a + 1.0);
+        assert!(d.seek_chase.c1_max_mps2 + d.seek_chase.c2_max_mps2 <= plan + 1e-12);
+        // In 30 s the plane closes at least 60 m of a 150 m gap on a swarm fleeing at v̄_a, 20 m
+        // more than with the even split.
+        let even = SeekTranslationGains::new(d.seek_chase.k1, d.seek_chase.k2, 0.5 * plan, 0.5 * plan).unwrap();
+        let chase_gap = gap_after_chase_m(&d, &d.seek_chase, cd, 150.0, v_a);
+        let even_gap = gap_after_chase_m(&d, &even, cd, 150.0, v_a);
+        assert!(chase_gap < 90.0 && chase_gap < even_gap - 20.0, "chase {chase_gap:.1} m, even split {even_gap:.1} m");
     }
 }
