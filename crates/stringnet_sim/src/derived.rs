@@ -210,9 +210,15 @@ mod tests {
     use crate::virtual_body::{VirtualBody, seek_translation_accel};
     use stringnet_math::Quat;
 
-    /// The gap [m] left after `duration_s` between a seeking body with `gains` and a target that
-    /// starts `gap_m` ahead of it and flies away at `speed_mps` (both moving at that speed).
-    fn gap_after_chase_m(d: &Derived, gains: &SeekTranslationGains, cd: f64, gap_m: f64, speed_mps: f64) -> f64 {
+    /// The gap [m] left after 30 s between a seeking body with `gains` and a target that starts
+    /// `gap_m` ahead of it and flies away at `speed_mps` (both moving at that speed at first).
+    fn gap_after_chase_m(
+        d: &Derived,
+        gains: &SeekTranslationGains,
+        cd: f64,
+        gap_m: f64,
+        speed_mps: f64,
+    ) -> f64 {
         let mut body = VirtualBody::at_rest(Vec3::ZERO, Quat::IDENTITY);
         body.velocity_mps = Vec3::X * speed_mps;
         let mut target_m = Vec3::X * gap_m;
@@ -239,9 +245,13 @@ mod tests {
         assert!(d.seek_chase.c1_max_mps2 + d.seek_chase.c2_max_mps2 <= plan + 1e-12);
         // In 30 s the plane closes at least 60 m of a 150 m gap on a swarm fleeing at v̄_a, 20 m
         // more than with the even split.
-        let even = SeekTranslationGains::new(d.seek_chase.k1, d.seek_chase.k2, 0.5 * plan, 0.5 * plan).unwrap();
+        let even =
+            SeekTranslationGains::new(d.seek_chase.k1, d.seek_chase.k2, 0.5 * plan, 0.5 * plan).unwrap();
         let chase_gap = gap_after_chase_m(&d, &d.seek_chase, cd, 150.0, v_a);
         let even_gap = gap_after_chase_m(&d, &even, cd, 150.0, v_a);
-        assert!(chase_gap < 90.0 && chase_gap < even_gap - 20.0, "chase {chase_gap:.1} m, even split {even_gap:.1} m");
+        assert!(
+            chase_gap < 90.0 && chase_gap < even_gap - 20.0,
+            "chase {chase_gap:.1} m, even split {even_gap:.1} m"
+        );
     }
 }
