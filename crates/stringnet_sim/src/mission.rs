@@ -1075,6 +1075,7 @@ impl Mission {
         s.defender_velocities.clear();
         s.defender_positions.extend(self.world.defenders.iter().map(|d| d.position_m));
         s.defender_velocities.extend(self.world.defenders.iter().map(|d| d.velocity_mps));
+        let mut contacts_anywhere = false;
         for (team, resolver) in self.world.teams.iter().zip(&mut self.contacts) {
             if team.net.state == NetState::None {
                 continue;
@@ -1100,6 +1101,7 @@ impl Mission {
             if summary.contacts == 0 {
                 continue;
             }
+            contacts_anywhere = true;
             for (a, (p, v)) in
                 self.world.attackers.iter_mut().zip(s.attacker_positions.iter().zip(&s.attacker_velocities))
             {
@@ -1116,6 +1118,63 @@ impl Mission {
                 self.world.metrics.warnings += 1;
                 events.push(Event::Warning {
                     t_s,
+                    message: format!("{} net contacts could not be resolved", summary.unresolved),
+                });
+            }
+        }
+        let attached = self.world.teams.iter().filter(|t| t.net.state != NetState::None).count();
+        if contacts_anywhere && attached > 1 {
+            self.holders_have_the_last_word(events);
+        }
+    }
+
+    /// Where two teams' nets meet (several herding teams in `S`: nets stop attackers, not each
+    /// other), a contact with one net can push an attacker that another net holds out through
+    /// its holder's face. So, on a step with contacts and several nets, each herding team's
+    /// closed net resolves the motion of the attackers it holds once more, last: a held attacker
+    /// never leaves its net, and the other net's face passes over it (`docs/paper_map.md`,
+    /// "Contacts keep the state consistent"). These second contacts are counted in
+    /// `net_contact_steps`; they start no contact episode.
+    fn holders_have_the_last_word(&mut self, events: &mut Vec<Event>) {
+        let s = &mut self.scratch;
+        let mut resolver = NetContactResolver::new(NetContactParams::default());
+        for team in &self.world.teams {
+            if team.net.state != NetState::Closed
+                || !matches!(team.phase, Phase::Herding(_))
+                || team.enclosed.is_empty()
+            {
+                continue;
+            }
+            s.attacker_positions.clear();
+            s.attacker_velocities.clear();
+            for &i in &team.enclosed {
+                s.attacker_positions.push(self.world.attackers[i].position_m);
+                s.attacker_velocities.push(self.world.attackers[i].velocity_mps);
+            }
+            let before: Vec<Vec3> = team.enclosed.iter().map(|&i| s.attackers_before[i]).collect();
+            let net = NetStep {
+                corners_before_m: &s.defenders_before,
+                corners_after_m: &s.defender_positions,
+                corner_velocities_after_mps: &s.defender_velocities,
+                faces: &team.net.topology.faces,
+            };
+            s.contacts.clear();
+            let summary = resolver.resolve(
+                &net,
+                &before,
+                &mut s.attacker_positions,
+                &mut s.attacker_velocities,
+                &mut s.contacts,
+            );
+            for (k, &i) in team.enclosed.iter().enumerate() {
+                self.world.attackers[i].position_m = s.attacker_positions[k];
+                self.world.attackers[i].velocity_mps = s.attacker_velocities[k];
+            }
+            self.world.metrics.net_contact_steps += summary.contacts as u64;
+            if summary.unresolved > 0 {
+                self.world.metrics.warnings += 1;
+                events.push(Event::Warning {
+                    t_s: self.world.t_s,
                     message: format!("{} net contacts could not be resolved", summary.unresolved),
                 });
             }

@@ -44,11 +44,16 @@
 use stringnet_math::Vec3;
 use stringnet_math::geometry::{
     MovingCrossing, SphereGrid, closest_point_on_triangle, point_crosses_moving_triangle,
+    point_inside_closed_net,
 };
 use stringnet_math::param::{ParamError, positive};
 
 /// How many times one attacker's corrected motion is re-tested within a step.
 pub const MAX_PASSES: usize = 4;
+
+/// How far, in skins, the wedge fallback moves an attacker from the corner it is wedged in
+/// toward the inside of its closed net.
+pub const WEDGE_STEP_SKINS: f64 = 20.0;
 
 /// The attached net over one step: corner (defender) positions at both ends of the step, corner
 /// velocities at the end, and the attached faces (indices into the corner arrays).
@@ -349,6 +354,12 @@ impl NetContactResolver {
         if self.earliest_crossing(net, p0, p1, seg_c, seg_r).is_none() {
             return;
         }
+        if let Some((p, v)) = self.toward_closed_net_centre(net, p0) {
+            // Wedged where faces of a closed net meet: resolved inward.
+            positions_m[i] = p;
+            velocities_mps[i] = v;
+            return;
+        }
         if let Some(f) = last_face
             && let Some((tri0, tri1)) = face_corners(net, net.faces[f])
         {
@@ -358,6 +369,37 @@ impl NetContactResolver {
             velocities_mps[i] = velocity_at(net, net.faces[f], w);
         }
         summary.unresolved += 1;
+    }
+
+    /// The fallback for an attacker that started the step inside the closed net and whose
+    /// corrected motion still crosses a face after [`MAX_PASSES`] (wedged where three or more
+    /// faces meet, in a corner of a small net: the passes resolve one face at a time): it moves
+    /// with the net's corner nearest to it, with that corner's velocity, and [`WEDGE_STEP_SKINS`]
+    /// skins from there toward the centroid of the faces' corners, into the net. `None` when it
+    /// was not inside at the start, or that path crosses a face too.
+    fn toward_closed_net_centre(&self, net: &NetStep<'_>, p0: Vec3) -> Option<(Vec3, Vec3)> {
+        if !point_inside_closed_net(p0, net.corners_before_m, net.faces) {
+            return None;
+        }
+        let (mut centroid_m, mut nearest) = (Vec3::ZERO, None::<(usize, f64)>);
+        for face in net.faces {
+            let (tri0, tri1) = face_corners(net, *face)?;
+            for k in 0..3 {
+                centroid_m += tri1[k];
+                let d = tri0[k].distance_squared(p0);
+                if nearest.is_none_or(|(_, best)| d < best) {
+                    nearest = Some((face[k], d));
+                }
+            }
+        }
+        let corner = nearest?.0;
+        let centroid_m = centroid_m / (3.0 * net.faces.len() as f64);
+        let carried = p0 + (net.corners_after_m[corner] - net.corners_before_m[corner]);
+        let inward = (centroid_m - carried).normalize_or_zero();
+        let p = carried + WEDGE_STEP_SKINS * self.params.skin_m * inward;
+        let (seg_c, seg_r) = (0.5 * (p0 + p), 0.5 * p0.distance(p) + self.params.skin_m);
+        let v = net.corner_velocities_after_mps.get(corner).copied().unwrap_or(Vec3::ZERO);
+        self.earliest_crossing(net, p0, p, seg_c, seg_r).is_none().then_some((p, v))
     }
 
     /// The earliest crossing of the attacker path `p0 → p1` among faces whose bounding sphere
@@ -616,6 +658,56 @@ mod tests {
                 let net = NetStep { corners_before_m: &c0, corners_after_m: &c1, corner_velocities_after_mps: &cv, faces: &faces };
                 let summary = resolver.resolve(&net, &before, &mut pos, &mut vel, &mut events);
                 prop_assert_eq!(summary.unresolved, 0);
+                total += summary.contacts;
+                for (p0, p1) in before.iter().zip(&pos) {
+                    for [j, k, l] in &faces {
+                        let hit = point_crosses_moving_triangle(*p0, *p1, [c0[*j], c0[*k], c0[*l]], [c1[*j], c1[*k], c1[*l]]);
+                        prop_assert!(hit.is_none(), "crossing left at step {}: {:?}", step, hit);
+                    }
+                    prop_assert!(stringnet_math::geometry::point_inside_closed_net(*p1, &c1, &faces));
+                }
+                c0 = c1;
+            }
+            prop_assert!(total > 0);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Claim (the inward fallback): attackers pushed into the corners of a small closed net (a
+        /// four-defender tetrahedron, the net of a lone attacker), where three faces meet and the
+        /// passes resolve one face at a time, are resolved, cross no face and stay inside, while the
+        /// corners move.
+        #[test]
+        fn attackers_wedged_in_a_tetrahedrons_corners_stay_inside(
+            targets in prop::collection::vec(0..4usize, 1..5),
+            corner_moves in prop::collection::vec(prop::collection::vec(small_vec(0.1), 4), 60),
+            wobble in prop::collection::vec(small_vec(0.02), 60),
+        ) {
+            let mut c0 = vec![
+                Vec3::new(0.0, 0.0, 40.0),
+                Vec3::new(37.7, 0.0, -13.3),
+                Vec3::new(-18.9, 32.7, -13.3),
+                Vec3::new(-18.9, -32.7, -13.3),
+            ];
+            let faces = vec![[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]];
+            let mut resolver = NetContactResolver::new(NetContactParams::default());
+            // Each attacker starts 1 m from its corner, on the way from the centre.
+            let mut pos: Vec<Vec3> = targets.iter().map(|&v| c0[v] * (1.0 - 1.0 / c0[v].length())).collect();
+            let mut vel = vec![Vec3::ZERO; pos.len()];
+            let mut events = Vec::new();
+            let mut total = 0;
+            for (step, moves) in corner_moves.iter().enumerate() {
+                let c1: Vec<Vec3> = c0.iter().zip(moves).map(|(c, m)| *c + *m).collect();
+                let cv: Vec<Vec3> = moves.iter().map(|m| *m * 100.0).collect();
+                let before = pos.clone();
+                for (i, p) in pos.iter_mut().enumerate() {
+                    // 6 cm a step (6 m/s at 0.01 s) straight at the corner, past it.
+                    *p += 0.06 * (c0[targets[i]] - *p).normalize_or_zero() + wobble[(step + i) % wobble.len()];
+                }
+                let net = NetStep { corners_before_m: &c0, corners_after_m: &c1, corner_velocities_after_mps: &cv, faces: &faces };
+                let summary = resolver.resolve(&net, &before, &mut pos, &mut vel, &mut events);
+                prop_assert_eq!(summary.unresolved, 0, "step {}", step);
                 total += summary.contacts;
                 for (p0, p1) in before.iter().zip(&pos) {
                     for [j, k, l] in &faces {
