@@ -1114,13 +1114,7 @@ impl Mission {
                 self.world.metrics.net_contacts += 1;
                 events.push(Event::Contact { t_s, team: team.id, attacker: c.attacker, face: c.face });
             }
-            if summary.unresolved > 0 {
-                self.world.metrics.warnings += 1;
-                events.push(Event::Warning {
-                    t_s,
-                    message: format!("{} net contacts could not be resolved", summary.unresolved),
-                });
-            }
+            warn_unresolved(&mut self.world.metrics, events, t_s, summary.unresolved);
         }
         let attached = self.world.teams.iter().filter(|t| t.net.state != NetState::None).count();
         if contacts_anywhere && attached > 1 {
@@ -1171,13 +1165,7 @@ impl Mission {
                 self.world.attackers[i].velocity_mps = s.attacker_velocities[k];
             }
             self.world.metrics.net_contact_steps += summary.contacts as u64;
-            if summary.unresolved > 0 {
-                self.world.metrics.warnings += 1;
-                events.push(Event::Warning {
-                    t_s: self.world.t_s,
-                    message: format!("{} net contacts could not be resolved", summary.unresolved),
-                });
-            }
+            warn_unresolved(&mut self.world.metrics, events, self.world.t_s, summary.unresolved);
         }
     }
 
@@ -1243,5 +1231,15 @@ impl Mission {
                 return outcome;
             }
         }
+    }
+}
+/// A `warning` for `unresolved` net contacts of one step (none when 0), counted in `metrics`.
+fn warn_unresolved(metrics: &mut Metrics, events: &mut Vec<Event>, t_s: f64, unresolved: usize) {
+    if unresolved > 0 {
+        metrics.warnings += 1;
+        events.push(Event::Warning {
+            t_s,
+            message: format!("{unresolved} net contacts could not be resolved"),
+        });
     }
 }
