@@ -1233,6 +1233,7 @@ impl Mission {
         }
     }
 }
+
 /// A `warning` for `unresolved` net contacts of one step (none when 0), counted in `metrics`.
 fn warn_unresolved(metrics: &mut Metrics, events: &mut Vec<Event>, t_s: f64, unresolved: usize) {
     if unresolved > 0 {
