@@ -203,13 +203,34 @@ struct Scratch {
     defender_velocities: Vec<Vec3>,
     attacker_positions: Vec<Vec3>,
     attacker_velocities: Vec<Vec3>,
-    defenders_before: Vec<Vec3>,
+    net_corners: NetCorners,
     attackers_before: Vec<Vec3>,
+    held_before: Vec<Vec3>,
     sensed: Vec<SensedAttacker>,
     cluster_sensed: Vec<SensedAttacker>,
     contacts: Vec<ContactEvent>,
     net_faces: Vec<[usize; 3]>,
     pairwise: PairwiseScratch,
+}
+
+/// The defenders (the nets' corners) over the step being constrained.
+#[derive(Debug, Clone, Default)]
+struct NetCorners {
+    before_m: Vec<Vec3>,
+    after_m: Vec<Vec3>,
+    velocities_after_mps: Vec<Vec3>,
+}
+
+impl NetCorners {
+    /// The step of the net with `faces` over these corners.
+    fn net<'a>(&'a self, faces: &'a [[usize; 3]]) -> NetStep<'a> {
+        NetStep {
+            corners_before_m: &self.before_m,
+            corners_after_m: &self.after_m,
+            corner_velocities_after_mps: &self.velocities_after_mps,
+            faces,
+        }
+    }
 }
 
 /// A mission in progress: the scenario, the world and the pipeline.
@@ -1045,8 +1066,8 @@ impl Mission {
     fn integrate(&mut self) {
         let dt = self.derived.dt;
         let s = &mut self.scratch;
-        s.defenders_before.clear();
-        s.defenders_before.extend(self.world.defenders.iter().map(|d| d.position_m));
+        s.net_corners.before_m.clear();
+        s.net_corners.before_m.extend(self.world.defenders.iter().map(|d| d.position_m));
         s.attackers_before.clear();
         s.attackers_before.extend(self.world.attackers.iter().map(|a| a.position_m));
         let (dl, al) = (self.scenario.defender_limits, self.scenario.attacker_limits);
@@ -1071,10 +1092,11 @@ impl Mission {
     /// moving frame.
     fn resolve_net_contacts(&mut self, events: &mut Vec<Event>) {
         let s = &mut self.scratch;
-        s.defender_positions.clear();
-        s.defender_velocities.clear();
-        s.defender_positions.extend(self.world.defenders.iter().map(|d| d.position_m));
-        s.defender_velocities.extend(self.world.defenders.iter().map(|d| d.velocity_mps));
+        let corners = &mut s.net_corners;
+        corners.after_m.clear();
+        corners.velocities_after_mps.clear();
+        corners.after_m.extend(self.world.defenders.iter().map(|d| d.position_m));
+        corners.velocities_after_mps.extend(self.world.defenders.iter().map(|d| d.velocity_mps));
         let mut contacts_anywhere = false;
         for (team, resolver) in self.world.teams.iter().zip(&mut self.contacts) {
             if team.net.state == NetState::None {
@@ -1084,12 +1106,7 @@ impl Mission {
             s.attacker_velocities.clear();
             s.attacker_positions.extend(self.world.attackers.iter().map(|a| a.position_m));
             s.attacker_velocities.extend(self.world.attackers.iter().map(|a| a.velocity_mps));
-            let net = NetStep {
-                corners_before_m: &s.defenders_before,
-                corners_after_m: &s.defender_positions,
-                corner_velocities_after_mps: &s.defender_velocities,
-                faces: &team.net.topology.faces,
-            };
+            let net = s.net_corners.net(&team.net.topology.faces);
             s.contacts.clear();
             let summary = resolver.resolve(
                 &net,
@@ -1116,8 +1133,8 @@ impl Mission {
             }
             warn_unresolved(&mut self.world.metrics, events, t_s, summary.unresolved);
         }
-        let attached = self.world.teams.iter().filter(|t| t.net.state != NetState::None).count();
-        if contacts_anywhere && attached > 1 {
+        if contacts_anywhere && self.world.teams.iter().filter(|t| t.net.state != NetState::None).count() > 1
+        {
             self.holders_have_the_last_word(events);
         }
     }
@@ -1141,21 +1158,17 @@ impl Mission {
             }
             s.attacker_positions.clear();
             s.attacker_velocities.clear();
+            s.held_before.clear();
             for &i in &team.enclosed {
                 s.attacker_positions.push(self.world.attackers[i].position_m);
                 s.attacker_velocities.push(self.world.attackers[i].velocity_mps);
+                s.held_before.push(s.attackers_before[i]);
             }
-            let before: Vec<Vec3> = team.enclosed.iter().map(|&i| s.attackers_before[i]).collect();
-            let net = NetStep {
-                corners_before_m: &s.defenders_before,
-                corners_after_m: &s.defender_positions,
-                corner_velocities_after_mps: &s.defender_velocities,
-                faces: &team.net.topology.faces,
-            };
+            let net = s.net_corners.net(&team.net.topology.faces);
             s.contacts.clear();
             let summary = resolver.resolve(
                 &net,
-                &before,
+                &s.held_before,
                 &mut s.attacker_positions,
                 &mut s.attacker_velocities,
                 &mut s.contacts,

@@ -626,6 +626,54 @@ mod tests {
         (-m..m, -m..m, -m..m).prop_map(|(x, y, z)| Vec3::new(x, y, z))
     }
 
+    /// Runs the closed net `faces` (corners from `c0`, moved by `corner_moves` each step) against
+    /// attackers at `pos` that `push` moves each step (`push(step, i, p, corners)`), and asserts
+    /// after every step: no contact unresolved, no face crossed in its moving frame, every attacker
+    /// inside the closed net. Returns the number of contacts.
+    fn pressed_on_a_closed_net(
+        mut c0: Vec<Vec3>,
+        faces: &[[usize; 3]],
+        mut pos: Vec<Vec3>,
+        corner_moves: &[Vec<Vec3>],
+        push: impl Fn(usize, usize, Vec3, &[Vec3]) -> Vec3,
+    ) -> Result<usize, TestCaseError> {
+        let mut resolver = NetContactResolver::new(NetContactParams::default());
+        let mut vel = vec![Vec3::ZERO; pos.len()];
+        let mut events = Vec::new();
+        let mut total = 0;
+        for (step, moves) in corner_moves.iter().enumerate() {
+            let c1: Vec<Vec3> = c0.iter().zip(moves).map(|(c, m)| *c + *m).collect();
+            let cv: Vec<Vec3> = moves.iter().map(|m| *m * 100.0).collect();
+            let before = pos.clone();
+            for (i, p) in pos.iter_mut().enumerate() {
+                *p += push(step, i, *p, &c0);
+            }
+            let net = NetStep {
+                corners_before_m: &c0,
+                corners_after_m: &c1,
+                corner_velocities_after_mps: &cv,
+                faces,
+            };
+            let summary = resolver.resolve(&net, &before, &mut pos, &mut vel, &mut events);
+            prop_assert_eq!(summary.unresolved, 0, "step {}", step);
+            total += summary.contacts;
+            for (p0, p1) in before.iter().zip(&pos) {
+                for [j, k, l] in faces {
+                    let hit = point_crosses_moving_triangle(
+                        *p0,
+                        *p1,
+                        [c0[*j], c0[*k], c0[*l]],
+                        [c1[*j], c1[*k], c1[*l]],
+                    );
+                    prop_assert!(hit.is_none(), "crossing left at step {}: {:?}", step, hit);
+                }
+                prop_assert!(stringnet_math::geometry::point_inside_closed_net(*p1, &c1, faces));
+            }
+            c0 = c1;
+        }
+        Ok(total)
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         /// Claim (design "Attackers"): after resolution no attacker path crosses any attached face in
@@ -637,37 +685,16 @@ mod tests {
             corner_moves in prop::collection::vec(prop::collection::vec(small_vec(0.4), 20), 40),
             attacker_moves in prop::collection::vec(small_vec(1.5), 40),
         ) {
-            let (mut c0, faces) = sphere_net();
-            let mut resolver = NetContactResolver::new(NetContactParams::default());
-            let mut pos: Vec<Vec3> = starts
+            let (c0, faces) = sphere_net();
+            let pos: Vec<Vec3> = starts
                 .iter()
                 .map(|(d, r)| if d.length() > 1e-3 { d.normalize() * *r * 0.8 } else { Vec3::ZERO })
                 .collect();
-            let mut vel = vec![Vec3::ZERO; pos.len()];
-            let mut events = Vec::new();
-            let mut total = 0;
-            for (step, moves) in corner_moves.iter().enumerate() {
-                let c1: Vec<Vec3> = c0.iter().zip(moves).map(|(c, m)| *c + *m).collect();
-                let cv: Vec<Vec3> = moves.iter().map(|m| *m * 100.0).collect();
-                let before = pos.clone();
-                for (i, p) in pos.iter_mut().enumerate() {
-                    // Push outward plus a per-step wobble: attackers keep pressing on the net. The
-                    // push (2 m a step) reaches the net from 32 m even when the wobble pulls back.
-                    *p += 2.0 * p.normalize_or_zero() + attacker_moves[(step + i) % attacker_moves.len()];
-                }
-                let net = NetStep { corners_before_m: &c0, corners_after_m: &c1, corner_velocities_after_mps: &cv, faces: &faces };
-                let summary = resolver.resolve(&net, &before, &mut pos, &mut vel, &mut events);
-                prop_assert_eq!(summary.unresolved, 0);
-                total += summary.contacts;
-                for (p0, p1) in before.iter().zip(&pos) {
-                    for [j, k, l] in &faces {
-                        let hit = point_crosses_moving_triangle(*p0, *p1, [c0[*j], c0[*k], c0[*l]], [c1[*j], c1[*k], c1[*l]]);
-                        prop_assert!(hit.is_none(), "crossing left at step {}: {:?}", step, hit);
-                    }
-                    prop_assert!(stringnet_math::geometry::point_inside_closed_net(*p1, &c1, &faces));
-                }
-                c0 = c1;
-            }
+            // Push outward plus a per-step wobble: attackers keep pressing on the net. The push
+            // (2 m a step) reaches the net from 32 m even when the wobble pulls back.
+            let total = pressed_on_a_closed_net(c0, &faces, pos, &corner_moves, |step, i, p, _| {
+                2.0 * p.normalize_or_zero() + attacker_moves[(step + i) % attacker_moves.len()]
+            })?;
             prop_assert!(total > 0);
         }
     }
@@ -684,40 +711,19 @@ mod tests {
             corner_moves in prop::collection::vec(prop::collection::vec(small_vec(0.1), 4), 60),
             wobble in prop::collection::vec(small_vec(0.02), 60),
         ) {
-            let mut c0 = vec![
+            let c0 = vec![
                 Vec3::new(0.0, 0.0, 40.0),
                 Vec3::new(37.7, 0.0, -13.3),
                 Vec3::new(-18.9, 32.7, -13.3),
                 Vec3::new(-18.9, -32.7, -13.3),
             ];
-            let faces = vec![[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]];
-            let mut resolver = NetContactResolver::new(NetContactParams::default());
-            // Each attacker starts 1 m from its corner, on the way from the centre.
-            let mut pos: Vec<Vec3> = targets.iter().map(|&v| c0[v] * (1.0 - 1.0 / c0[v].length())).collect();
-            let mut vel = vec![Vec3::ZERO; pos.len()];
-            let mut events = Vec::new();
-            let mut total = 0;
-            for (step, moves) in corner_moves.iter().enumerate() {
-                let c1: Vec<Vec3> = c0.iter().zip(moves).map(|(c, m)| *c + *m).collect();
-                let cv: Vec<Vec3> = moves.iter().map(|m| *m * 100.0).collect();
-                let before = pos.clone();
-                for (i, p) in pos.iter_mut().enumerate() {
-                    // 6 cm a step (6 m/s at 0.01 s) straight at the corner, past it.
-                    *p += 0.06 * (c0[targets[i]] - *p).normalize_or_zero() + wobble[(step + i) % wobble.len()];
-                }
-                let net = NetStep { corners_before_m: &c0, corners_after_m: &c1, corner_velocities_after_mps: &cv, faces: &faces };
-                let summary = resolver.resolve(&net, &before, &mut pos, &mut vel, &mut events);
-                prop_assert_eq!(summary.unresolved, 0, "step {}", step);
-                total += summary.contacts;
-                for (p0, p1) in before.iter().zip(&pos) {
-                    for [j, k, l] in &faces {
-                        let hit = point_crosses_moving_triangle(*p0, *p1, [c0[*j], c0[*k], c0[*l]], [c1[*j], c1[*k], c1[*l]]);
-                        prop_assert!(hit.is_none(), "crossing left at step {}: {:?}", step, hit);
-                    }
-                    prop_assert!(stringnet_math::geometry::point_inside_closed_net(*p1, &c1, &faces));
-                }
-                c0 = c1;
-            }
+            let faces = [[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]];
+            // Each attacker starts 1 m from its corner, on the way from the centre, and flies 6 cm a
+            // step (6 m/s at 0.01 s) straight at the corner, past it.
+            let pos: Vec<Vec3> = targets.iter().map(|&v| c0[v] * (1.0 - 1.0 / c0[v].length())).collect();
+            let total = pressed_on_a_closed_net(c0, &faces, pos, &corner_moves, |step, i, p, corners| {
+                0.06 * (corners[targets[i]] - p).normalize_or_zero() + wobble[(step + i) % wobble.len()]
+            })?;
             prop_assert!(total > 0);
         }
     }
