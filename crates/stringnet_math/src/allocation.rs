@@ -42,6 +42,13 @@ use crate::min_defenders::{
 /// Clusters smaller than this radius [m] (e.g. one attacker, radius 0) are sized as this radius.
 pub const MIN_CLUSTER_RADIUS_M: f64 = 1.0;
 
+/// The least closing tolerance [m] a team is sized for: its sphere's longest edge `L_max` stays
+/// `2 ×` this below R̄_sb, so that `b_close = min(b_d, (R̄_sb − L_max)/2)` (`docs/paper_map.md`,
+/// "Enclosing") is at least this. A team sized right at Condition 1's boundary (`L_max` within
+/// millimetres of R̄_sb) could never pass its close test, and its stalled enclosing's morph would
+/// hold its strings at R̄_sb, where tracking errors of millimetres break Condition 1.
+pub const MIN_CLOSING_TOLERANCE_M: f64 = 1.0;
+
 /// What one cluster needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TeamDemand {
@@ -108,8 +115,9 @@ pub enum AllocationError {
 }
 
 /// Team size for a cluster of radius `cluster_radius_m` (floored at [`MIN_CLUSTER_RADIUS_M`]):
-/// the sphere radius by `rule` with tracking error `tracking_error_m` and edge limit
-/// `max_edge_m`, then Algorithm 1 (table search).
+/// the sphere radius ρ_sn by `rule` with tracking error `tracking_error_m` and edge limit
+/// `max_edge_m`, then Algorithm 1 (table search) for the edge limit `max_edge_m` less
+/// `2 ×` [`MIN_CLOSING_TOLERANCE_M`] (the smallest team whose sphere leaves room to close).
 ///
 /// ```
 /// use stringnet_math::allocation::team_size;
@@ -131,7 +139,8 @@ pub fn team_size(
     };
     let rho_sn =
         sphere_radius_m(rule, radius, tracking_error_m, max_edge_m).map_err(MinDefendersError::from)?;
-    Ok(min_defenders(max_edge_m, rho_sn, StartRule::Table, TABLE_MAX_N)?.n_defenders)
+    let closable_edge_m = max_edge_m - 2.0 * MIN_CLOSING_TOLERANCE_M;
+    Ok(min_defenders(closable_edge_m, rho_sn, StartRule::Table, TABLE_MAX_N)?.n_defenders)
 }
 
 /// Map a previous allocation's clusters through tracking `events`: a defender of a cluster that
@@ -481,5 +490,33 @@ mod tests {
         let fresh_left = allocate_teams(&left, &demands, t_opt).unwrap();
         assert!((again.latest_gathering_s - fresh_left.latest_gathering_s).abs() < 1e-12);
         assert!(team_size(f64::NAN, 10.0, 84.6, RadiusRule::Conservative).is_err());
+    }
+
+    #[test]
+    fn every_team_sized_leaves_its_sphere_room_to_close() {
+        use crate::min_defenders::stored_r_rel_table;
+        let (b_d, r_bar) = (10.0, 84.6);
+        // A radius whose tetrahedron's longest edge is 2 mm below R̄_sb (the design a battery
+        // episode hit): Algorithm 1 alone gives 4, which could never close; the sizing gives more.
+        let tetrahedron_r_rel = stored_r_rel_table().iter().find(|r| r.n == 4).unwrap().r_max_rel;
+        let rho_sn_at_boundary = (r_bar - 0.002) / tetrahedron_r_rel;
+        let radius = (rho_sn_at_boundary.powi(2) - r_bar * r_bar / 3.0).sqrt() - b_d;
+        assert_eq!(
+            min_defenders(r_bar, rho_sn_at_boundary, StartRule::Table, TABLE_MAX_N).unwrap().n_defenders,
+            4
+        );
+        assert!(team_size(radius, b_d, r_bar, RadiusRule::Conservative).unwrap() > 4);
+        for k in 0..=440 {
+            let radius = 0.1 * k as f64;
+            let n = team_size(radius, b_d, r_bar, RadiusRule::Conservative).unwrap();
+            let rho_sn =
+                sphere_radius_m(RadiusRule::Conservative, radius.max(MIN_CLUSTER_RADIUS_M), b_d, r_bar)
+                    .unwrap();
+            let l_max = stored_r_rel_table().iter().find(|r| r.n == n).unwrap().r_max_rel * rho_sn;
+            assert!(
+                l_max <= r_bar - 2.0 * MIN_CLOSING_TOLERANCE_M,
+                "radius {radius}: N = {n}, L_max = {l_max}"
+            );
+        }
     }
 }
