@@ -120,6 +120,10 @@ pub struct DefenceState {
     /// evade, cleared by the re-allocation).
     #[serde(default)]
     pub beaters_due: bool,
+    /// Whether each attacker has ever been sensed, by attacker id (grown as ids are seen): the
+    /// part of the swarm the defence knows of, also once it leaves the sensing zone.
+    #[serde(default)]
+    pub seen: Vec<bool>,
 }
 
 impl DefenceState {
@@ -163,6 +167,15 @@ impl DefenceState {
         if self.evasive { BEATERS_PER_TEAM } else { 0 }
     }
 
+    /// Whether some attacker the defence has sensed before is free (`excluded` false: held by no
+    /// closed net, not breached) and in no cluster now: a part of the swarm out of sight.
+    pub fn part_out_of_sight(&self, excluded: &[bool]) -> bool {
+        self.seen.iter().enumerate().any(|(id, &seen)| {
+            seen && !excluded.get(id).copied().unwrap_or(false)
+                && !self.clusters.iter().any(|c| c.members.binary_search(&id).is_ok())
+        })
+    }
+
     /// The cluster with id `id`, if it still exists.
     pub fn cluster(&self, id: ClusterId) -> Option<&TrackedCluster> {
         self.clusters.iter().find(|c| c.id == id)
@@ -180,6 +193,12 @@ impl DefenceState {
         if sensed.is_empty() {
             // Nothing sensed (the swarm left the sensing zone): the clusters stand as they were.
             return Vec::new();
+        }
+        for s in sensed {
+            if self.seen.len() <= s.id {
+                self.seen.resize(s.id + 1, false);
+            }
+            self.seen[s.id] = true;
         }
         let (ids, positions): (Vec<usize>, Vec<Vec3>) = sensed
             .iter()
@@ -269,6 +288,10 @@ pub struct AllocationRules {
     pub whole_swarm: bool,
     /// Beaters each team keeps (`DefenceState::beaters_per_team`).
     pub beaters_per_team: usize,
+    /// Whether spare defenders stay out of the teams (reserves, in no team: they hold their
+    /// starts, or picket) because a part of the swarm is out of sight
+    /// ([`DefenceState::part_out_of_sight`]) and will need a team when it comes back.
+    pub keep_spares: bool,
 }
 
 /// The radius [m] a team's net is designed for, for a cluster of measured radius `radius_m`:
@@ -350,7 +373,7 @@ pub fn allocate(
     }
     let mut spare = allocation.reserves.clone();
     let position_of = |id: usize| available.iter().find(|d| d.id == id).map_or(Vec3::ZERO, |d| d.position_m);
-    while !spare.is_empty() && !teams.is_empty() {
+    while !rules.keep_spares && !spare.is_empty() && !teams.is_empty() {
         let k = (0..teams.len()).min_by_key(|&k| teams[k].defenders.len()).unwrap_or(0);
         let goal = clusters.iter().find(|c| c.id == teams[k].cluster).map_or(Vec3::ZERO, |c| c.centroid_m);
         let nearest = (0..spare.len())
@@ -460,7 +483,7 @@ mod tests {
     }
 
     fn rules(beaters_per_team: usize) -> AllocationRules {
-        AllocationRules { whole_swarm: true, beaters_per_team }
+        AllocationRules { whole_swarm: true, beaters_per_team, keep_spares: false }
     }
 
     fn defenders(n: usize) -> Vec<AvailableDefender> {
@@ -502,12 +525,50 @@ mod tests {
     }
 
     #[test]
+    fn a_part_of_the_swarm_out_of_sight_keeps_the_spare_defenders_out_of_the_teams() {
+        let s = Scenario::default_embedded().expect("default");
+        let mut d = DefenceState::new(20, 0);
+        let sensed = |ids: &[usize]| -> Vec<SensedAttacker> {
+            ids.iter()
+                .map(|&id| SensedAttacker {
+                    id,
+                    position_m: Vec3::new(-450.0, 100.0 + 5.0 * id as f64, 150.0),
+                    velocity_mps: Vec3::ZERO,
+                })
+                .collect()
+        };
+        let params = cluster_params(&s).expect("params");
+        let none_held = vec![false; 6];
+        d.recluster(&sensed(&[0, 1, 2, 3, 4, 5]), &none_held, params);
+        assert!(!d.part_out_of_sight(&none_held));
+        // Five of the six leave the sensing zone: they are still the defence's to take.
+        d.recluster(&sensed(&[2]), &none_held, params);
+        assert!(d.part_out_of_sight(&none_held));
+        // Held by a closed net (or breached), they are not.
+        let held = vec![true, true, false, true, true, true];
+        assert!(!d.part_out_of_sight(&held));
+        // The cluster in sight gets Algorithm 1's team for its own radius; the rest stay spare.
+        let c = [cluster(0, vec![2], Vec3::new(-450.0, 110.0, 150.0), 0.0)];
+        let rules = AllocationRules { whole_swarm: false, beaters_per_team: 0, keep_spares: true };
+        let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, rules).expect("allocation");
+        let minimum = team_size(
+            MIN_CLUSTER_RADIUS_M + s.config.stringnet.tracking_error_m,
+            s.config.stringnet.tracking_error_m,
+            s.config.stringnet.max_edge_m,
+            s.config.stringnet.radius_rule,
+        )
+        .expect("team size");
+        assert_eq!(o.teams[0].defenders.len(), minimum);
+        assert_eq!(o.reserves.len(), 20 - minimum);
+    }
+
+    #[test]
     fn a_lone_cluster_beside_committed_teams_is_designed_for_its_own_radius() {
         let s = Scenario::default_embedded().expect("default");
         // Two attackers left after the other teams closed their nets: 7 defenders are enough for
         // their own radius, not for the paper's ρ_ac (12).
         let c = [cluster(2, vec![2, 5], Vec3::new(-300.0, 50.0, 150.0), 1.5)];
-        let part = AllocationRules { whole_swarm: false, beaters_per_team: 0 };
+        let part = AllocationRules { whole_swarm: false, beaters_per_team: 0, keep_spares: false };
         let o = allocate(&s, &c, &defenders(7), &[], &[], Vec3::ZERO, 16.8, part).expect("allocation");
         assert!(o.unserved.is_empty(), "{o:?}");
         assert_eq!(o.teams[0].defenders.len(), 7);

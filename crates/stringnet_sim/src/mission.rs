@@ -665,6 +665,10 @@ impl Mission {
             .filter(|&j| !w.defence.lost[j] && !in_committed[j])
             .map(|j| AvailableDefender { id: j, position_m: w.defenders[j].position_m })
             .collect();
+        // A part of the swarm out of sight will need a team when it comes back: the spare
+        // defenders are not all given to the clusters in sight (`docs/paper_map.md`, "Closed-loop
+        // defence", "Part of the swarm out of sight").
+        let out_of_sight = w.defence.part_out_of_sight(&held_attackers(&w.teams, &w.fates));
         let orders = if free_clusters.is_empty() {
             Orders { reserves: available.iter().map(|d| d.id).collect(), ..Orders::default() }
         } else {
@@ -677,8 +681,9 @@ impl Mission {
                 self.derived.protected_centre_m,
                 self.derived.planning_limits.max_accel_mps2(),
                 AllocationRules {
-                    whole_swarm: held.is_empty(),
+                    whole_swarm: held.is_empty() && !out_of_sight,
                     beaters_per_team: w.defence.beaters_per_team(),
+                    keep_spares: out_of_sight,
                 },
             )?
         };
