@@ -1040,8 +1040,13 @@ impl Mission {
         }
     }
 
-    /// Attacker inputs from the policy, which sees only what attackers sense.
+    /// Attacker inputs from the policy, which sees only what attackers sense; between the policy's
+    /// decisions ([`AttackerPolicy::decision_period_s`]) the last inputs are held.
     fn attacker_commands(&mut self) {
+        let steps_per_decision = (self.policy.decision_period_s() / self.derived.dt.dt_s()).round().max(1.0);
+        if !self.world.steps.is_multiple_of(steps_per_decision as u64) {
+            return;
+        }
         let s = &mut self.scratch;
         s.attacker_positions.clear();
         s.attacker_velocities.clear();

@@ -1,6 +1,6 @@
 //! One deterministic run per outcome (`herded`, `breached`, `timeout`, `non_finite`) and per event
 //! kind (phase change, net attached, contact, Condition 1 violation, stalled-phase warning), and a
-//! checkpoint resumed bit for bit (`docs/paper_map.md`, "Outcomes and fates", "Checkpoints").
+//! checkpoint resumed bit for bit, also within the attackers' decision period (`docs/paper_map.md`, "Outcomes and fates", "Checkpoints").
 
 use stringnet_math::Vec3;
 use stringnet_sim::checkpoint::Checkpoint;
@@ -132,21 +132,21 @@ fn a_stalled_phase_raises_a_warning_and_takes_its_fallback() {
     assert!(matches!(outcome, Outcome::Herded | Outcome::Timeout | Outcome::Breached), "{outcome:?}");
 }
 
-#[test]
-fn a_checkpoint_resumes_bit_for_bit() {
+/// `name` run through, and again with a checkpoint (through JSON) once its clock reaches
+/// `checkpoint_s` and resumed: the same recorded run.
+fn assert_resumes_bit_for_bit(name: &str, checkpoint_s: f64) {
     let run_all = |mut m: Mission, mut rec: Recorder| {
         let outcome = m.run(|m, r| rec.observe(m, r));
         rec.finish(&m, outcome, 0.0)
     };
-    let scenario = load_scenario("straight-to-goal").expect("bundled");
+    let scenario = load_scenario(name).expect("bundled");
     let mission = Mission::new(scenario.clone()).expect("mission");
     let recorder = Recorder::new(&mission, true);
     let uninterrupted = run_all(mission, recorder);
 
     let mut mission = Mission::new(scenario).expect("mission");
     let mut recorder = Recorder::new(&mission, true);
-    // Into herding, with net contacts under way.
-    while mission.world.t_s < 120.0 {
+    while mission.world.t_s < checkpoint_s {
         let report = mission.step();
         recorder.observe(&mission, &report);
     }
@@ -154,5 +154,33 @@ fn a_checkpoint_resumes_bit_for_bit() {
     drop(mission);
     let (checkpoint, recorder): (Checkpoint, Recorder) = serde_json::from_str(&text).expect("parses");
     let resumed = run_all(Mission::resume(checkpoint).expect("resumes"), recorder);
-    assert_eq!(resumed, uninterrupted);
+    assert_eq!(resumed, uninterrupted, "{name}");
+}
+
+#[test]
+fn a_checkpoint_resumes_bit_for_bit() {
+    // Into herding, with net contacts under way.
+    assert_resumes_bit_for_bit("straight-to-goal", 120.0);
+}
+
+#[test]
+fn a_checkpoint_within_the_attackers_decision_period_resumes_bit_for_bit() {
+    // Step 6003: three steps into a hold of the leader–follower swarm's 10-step decision period.
+    assert_resumes_bit_for_bit("default", 60.025);
+}
+
+#[test]
+fn the_leader_follower_swarm_holds_its_commands_between_decisions() {
+    let mut mission = Mission::new(load_scenario("default").expect("bundled")).expect("mission");
+    let mut decided = Vec::new();
+    for step in 0..40 {
+        mission.step();
+        let inputs = mission.world.attacker_inputs_mps2.clone();
+        if step % 10 == 0 {
+            assert_ne!(Some(&inputs), decided.last(), "step {step}: a new decision");
+            decided.push(inputs);
+        } else {
+            assert_eq!(Some(&inputs), decided.last(), "step {step}: held");
+        }
+    }
 }

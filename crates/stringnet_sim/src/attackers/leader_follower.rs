@@ -110,6 +110,11 @@ pub struct LeaderFollowerParams {
     /// Clip ν of the potential gradient [1/m]; > 0. Default 100 (decision: with μ = 0.5 the clipped
     /// repulsion 50 m/s² saturates `ū_a`, like [CODE]'s `largeP`).
     pub potential_clip: f64,
+    /// The swarm decides every this many seconds and holds its commands in between (zero-order
+    /// hold; [`AttackerPolicy::decision_period_s`]); ≥ 0, 0 = every step. Default 0.1 (10 Hz;
+    /// decision: a sensing and planning layer slower than the integrator, `docs/paper_map.md`
+    /// "Attackers decide at 10 Hz"; [CODE] decides at its integration step).
+    pub decision_period_s: f64,
 }
 
 impl Default for LeaderFollowerParams {
@@ -140,6 +145,7 @@ impl Default for LeaderFollowerParams {
             sensing_radius_m: 150.0,
             net_sensing_radius_m: 300.0,
             potential_clip: 100.0,
+            decision_period_s: 0.1,
         }
     }
 }
@@ -186,7 +192,7 @@ pub struct LeaderFollowerChecked {
 }
 
 impl LeaderFollowerParams {
-    /// Validate (gains `≥ 0`, radii `> 0`, each blending range ordered, `1 ≤
+    /// Validate (gains and the decision period `≥ 0`, radii `> 0`, each blending range ordered, `1 ≤
     /// net_faces_considered ≤ 8`); the error names the field.
     pub fn check(&self) -> Result<LeaderFollowerChecked, ParamError> {
         let p = self;
@@ -202,6 +208,7 @@ impl LeaderFollowerParams {
             ("net_gain", p.net_gain),
             ("net_damping", p.net_damping),
             ("formation_min_distance_m", p.formation_min_distance_m),
+            ("decision_period_s", p.decision_period_s),
         ] {
             non_negative(name, value)?;
         }
@@ -689,6 +696,10 @@ impl AttackerPolicy for LeaderFollower {
         }
         // The leader's acceleration, fed forward to the followers at the next step.
         self.leader_accel_mps2 = out[0] + drag_accel(view.velocities_mps[0], cd);
+    }
+
+    fn decision_period_s(&self) -> f64 {
+        self.params.raw.decision_period_s
     }
 
     fn memory(&self) -> serde_json::Value {

@@ -79,6 +79,14 @@ pub trait AttackerPolicy: std::fmt::Debug + Send {
     /// `view.positions_m`), each with `|u_i| ≤ ū_a`.
     fn commands(&mut self, view: &AttackerView<'_>, out: &mut [Vec3]);
 
+    /// The policy's decision period [s] (default 0: every step). The mission calls
+    /// [`AttackerPolicy::commands`] on the steps that are multiples of the period (rounded to whole
+    /// steps, at least 1) and holds the last commands in between (zero-order hold); the held
+    /// commands are the world's `attacker_inputs_mps2`, so a checkpoint resumes mid-hold exactly.
+    fn decision_period_s(&self) -> f64 {
+        0.0
+    }
+
     /// What the policy remembers between steps, for a checkpoint (default: nothing). A policy
     /// rebuilt by [`CheckedAttackerModel::build`] and given this memory by
     /// [`AttackerPolicy::restore_memory`] must command exactly what the original would.
@@ -359,7 +367,7 @@ mod tests {
                 assert_eq!(e.field, *key, "{key} = {bad}: {e}");
             }
         }
-        assert_eq!(floats, 23);
+        assert_eq!(floats, 24);
         assert!(
             AttackerModel::LeaderFollower(LeaderFollowerParams::default())
                 .check()
