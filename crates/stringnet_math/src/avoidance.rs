@@ -32,7 +32,7 @@
 
 use crate::Vec3;
 use crate::param::{ParamError, non_negative, positive};
-use crate::spatial_grid::SpatialGrid;
+use crate::spatial_grid::{SpatialGrid, sort_by_x_kept};
 
 /// Coefficients `[A0, A1, A2, A3]` of the blending cubic on `[inner_m, outer_m]` (design §B2.1).
 ///
@@ -416,24 +416,40 @@ pub fn avoidance_accel_against_all(
         .fold(Vec3::ZERO, |acc, (_, (&r_j, &v_j))| acc + avoidance_accel(r_i, v_i, r_j, v_j, params))
 }
 
+/// Reusable buffers of [`avoidance_accels_pairwise`]; not state (any contents give the same
+/// result), allocation-free once warmed up.
+#[derive(Debug, Clone, Default)]
+pub struct PairwiseBuffers {
+    /// The grid (above `brute_force_max` agents) and its neighbour ids.
+    grid: SpatialGrid,
+    neighbours: Vec<usize>,
+    /// Agent ids sorted by `x`, kept between calls (the sweep's order).
+    order_by_x: Vec<usize>,
+    /// The sweep's pairs `(i, j)`, `i < j`, within the blending range.
+    pairs: Vec<(usize, usize)>,
+}
+
 /// Every agent's defender–defender term at once: `out_mps2[i]` =
 /// [`avoidance_accel_against_all`]`(i, …)` to the last bit, for every `i` (`out_mps2` is resized
 /// to the agent count). Each pair within the blending range is evaluated once: `u_p(j, i)` is
 /// `−u_p(i, j)` exactly (every operation is odd in `r_i − r_j` and `v_i − v_j`, up to the sign
 /// of zeros, which a sum starting at `+0` cannot see), and agent `i` accumulates its terms in
 /// ascending `j`, the brute-force order (`docs/performance.md`). Above `brute_force_max` agents
-/// the pairs come from `grid` (rebuilt here with cells of `blend_outer_m`; `neighbours` is its
-/// reusable id list); at or below it, from the double loop. Agents at non-finite positions get
-/// no grid neighbours (the brute-force loop would give them NaN terms).
+/// the pairs come from the grid (rebuilt here with cells of `blend_outer_m`); at or below it,
+/// from a sweep along `x` ([`sort_by_x_kept`]): for each agent the sweep stops at the first later
+/// one whose `dx²` is at least `blend_outer_m²` (a rounded sum of non-negative squares is at
+/// least each one, and `|dx|` grows along the sorted `x`, so no later pair is in range), and the
+/// pairs found are applied in ascending `(i, j)`: each agent sees its terms in ascending partner
+/// id, as the double loop applied them. Agents at non-finite positions get no term (their
+/// distances are NaN or infinite).
 ///
 /// ```
-/// use stringnet_math::{Vec3, avoidance::{AvoidanceParams, avoidance_accel_against_all, avoidance_accels_pairwise}};
-/// use stringnet_math::spatial_grid::SpatialGrid;
+/// use stringnet_math::{Vec3, avoidance::{AvoidanceParams, PairwiseBuffers, avoidance_accel_against_all, avoidance_accels_pairwise}};
 /// let p = AvoidanceParams::defender_default();
 /// let pos = [Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0), Vec3::new(-4.0, 1.0, 0.0)];
 /// let vel = [Vec3::X, Vec3::ZERO, Vec3::Y];
-/// let (mut grid, mut ids, mut out) = (SpatialGrid::default(), Vec::new(), Vec::new());
-/// avoidance_accels_pairwise(&pos, &vel, &p, 0, &mut grid, &mut ids, &mut out);
+/// let (mut buffers, mut out) = (PairwiseBuffers::default(), Vec::new());
+/// avoidance_accels_pairwise(&pos, &vel, &p, 0, &mut buffers, &mut out);
 /// for i in 0..3 {
 ///     assert_eq!(out[i], avoidance_accel_against_all(i, &pos, &vel, &p));
 /// }
@@ -443,8 +459,7 @@ pub fn avoidance_accels_pairwise(
     velocities_mps: &[Vec3],
     params: &AvoidanceParams,
     brute_force_max: usize,
-    grid: &mut SpatialGrid,
-    neighbours: &mut Vec<usize>,
+    buffers: &mut PairwiseBuffers,
     out_mps2: &mut Vec<Vec3>,
 ) {
     let n = positions_m.len().min(velocities_mps.len());
@@ -452,23 +467,34 @@ pub fn avoidance_accels_pairwise(
     out_mps2.resize(positions_m.len(), Vec3::ZERO);
     let outer_sq = params.blend_outer_m * params.blend_outer_m;
     if n <= brute_force_max {
-        for i in 0..n {
-            let (ri, vi) = (positions_m[i], velocities_mps[i]);
-            let (head, tail) = out_mps2.split_at_mut(i + 1);
-            let mut acc = head[i];
-            for ((rj, vj), out_j) in positions_m[i + 1..n].iter().zip(&velocities_mps[i + 1..n]).zip(tail) {
-                // The cull of `avoidance_accel` first: most pairs are beyond the blending range.
-                let d2 = ri.distance_squared(*rj);
+        let (order, pairs) = (&mut buffers.order_by_x, &mut buffers.pairs);
+        sort_by_x_kept(&positions_m[..n], order);
+        pairs.clear();
+        for (k, &i) in order.iter().enumerate() {
+            let ri = positions_m[i];
+            for &j in &order[k + 1..] {
+                let rj = positions_m[j];
+                let dx = rj.x - ri.x;
+                if dx * dx >= outer_sq {
+                    break;
+                }
+                // The cull of `avoidance_accel`, as in the brute-force sum.
+                let d2 = ri.distance_squared(rj);
                 if d2 < outer_sq && d2 > 0.0 {
-                    let u = avoidance_accel(ri, vi, *rj, *vj, params);
-                    acc += u;
-                    *out_j -= u;
+                    pairs.push((i.min(j), i.max(j)));
                 }
             }
-            head[i] = acc;
+        }
+        pairs.sort_unstable();
+        for &(i, j) in pairs.iter() {
+            let u =
+                avoidance_accel(positions_m[i], velocities_mps[i], positions_m[j], velocities_mps[j], params);
+            out_mps2[i] += u;
+            out_mps2[j] -= u;
         }
         return;
     }
+    let (grid, neighbours) = (&mut buffers.grid, &mut buffers.neighbours);
     grid.rebuild(&positions_m[..n], params.blend_outer_m);
     for i in 0..n {
         grid.neighbours_within(positions_m[i], params.blend_outer_m, neighbours);
@@ -553,9 +579,9 @@ mod tests {
             pos.push(pos[0]);
             let vel: Vec<Vec3> = pos.iter().zip(&speeds).map(|(_, &(x, y, z))| Vec3::new(x, y, z)).collect();
             let p = AvoidanceParams::defender_default();
-            let (mut grid, mut ids, mut out) = (SpatialGrid::default(), Vec::new(), Vec::new());
+            let (mut buffers, mut out) = (PairwiseBuffers::default(), Vec::new());
             for brute_force_max in [0, usize::MAX] {
-                avoidance_accels_pairwise(&pos, &vel, &p, brute_force_max, &mut grid, &mut ids, &mut out);
+                avoidance_accels_pairwise(&pos, &vel, &p, brute_force_max, &mut buffers, &mut out);
                 for (i, u) in out.iter().enumerate() {
                     let brute = avoidance_accel_against_all(i, &pos, &vel, &p);
                     prop_assert_eq!(u.to_array().map(f64::to_bits), brute.to_array().map(f64::to_bits), "agent {}", i);

@@ -154,6 +154,26 @@ impl SpatialGrid {
     }
 }
 
+/// Sorts `order` (the ids of `points_m`) by `x` (`f64::total_cmp`, so NaN at either end), by
+/// insertion from its previous order: O(N) for points that moved little since the last call
+/// (reset to `0..N` when the count changes).
+pub fn sort_by_x_kept(points_m: &[Vec3], order: &mut Vec<usize>) {
+    if order.len() != points_m.len() {
+        order.clear();
+        order.extend(0..points_m.len());
+    }
+    for k in 1..order.len() {
+        let id = order[k];
+        let x = points_m[id].x;
+        let mut slot = k;
+        while slot > 0 && points_m[order[slot - 1]].x.total_cmp(&x).is_gt() {
+            order[slot] = order[slot - 1];
+            slot -= 1;
+        }
+        order[slot] = id;
+    }
+}
+
 /// The smallest squared distance between two of `points_m` that is below `bound_sq` (`bound_sq`
 /// itself when no pair is closer): the closest-pair metric, by a sweep along `x`. `order` holds
 /// the point ids sorted by `x` (`f64::total_cmp`) and is kept between calls: sorted by insertion
@@ -173,20 +193,7 @@ impl SpatialGrid {
 /// assert_eq!(closest_pair_sq(&p, 4.0, &mut order), 4.0);
 /// ```
 pub fn closest_pair_sq(points_m: &[Vec3], bound_sq: f64, order: &mut Vec<usize>) -> f64 {
-    if order.len() != points_m.len() {
-        order.clear();
-        order.extend(0..points_m.len());
-    }
-    for k in 1..order.len() {
-        let id = order[k];
-        let x = points_m[id].x;
-        let mut slot = k;
-        while slot > 0 && points_m[order[slot - 1]].x.total_cmp(&x).is_gt() {
-            order[slot] = order[slot - 1];
-            slot -= 1;
-        }
-        order[slot] = id;
-    }
+    sort_by_x_kept(points_m, order);
     let mut closest_sq = bound_sq;
     for (k, &i) in order.iter().enumerate() {
         let a = points_m[i];

@@ -1,13 +1,12 @@
 //! Where the spatial grid pays (`docs/performance.md`): the defender–defender avoidance of every
-//! defender by the double loop and through the grid, for teams on a sphere of slots 10 m apart
+//! defender by the sweep along x and through the grid, for teams on a sphere of slots 10 m apart
 //! (the formations' spacing scale), each defender 3 m off its slot.
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use stringnet_math::Vec3;
-use stringnet_math::avoidance::{AvoidanceParams, avoidance_accels_pairwise};
-use stringnet_math::spatial_grid::SpatialGrid;
+use stringnet_math::avoidance::{AvoidanceParams, PairwiseBuffers, avoidance_accels_pairwise};
 
 fn team(n: usize) -> (Vec<Vec3>, Vec<Vec3>) {
     let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
@@ -31,19 +30,11 @@ fn avoidance(c: &mut Criterion) {
     let params = AvoidanceParams::fitted_to_slots(10.0).expect("valid spacing");
     for n in [20, 32, 48, 64, 100, 200] {
         let (p, v) = team(n);
-        for (label, brute_force_max) in [("double_loop", usize::MAX), ("grid", 0)] {
-            let (mut grid, mut ids, mut out) = (SpatialGrid::default(), Vec::new(), Vec::new());
+        for (label, brute_force_max) in [("sweep", usize::MAX), ("grid", 0)] {
+            let (mut buffers, mut out) = (PairwiseBuffers::default(), Vec::new());
             g.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {
                 b.iter(|| {
-                    avoidance_accels_pairwise(
-                        &p,
-                        &v,
-                        &params,
-                        brute_force_max,
-                        &mut grid,
-                        &mut ids,
-                        &mut out,
-                    );
+                    avoidance_accels_pairwise(&p, &v, &params, brute_force_max, &mut buffers, &mut out);
                     black_box(out[0])
                 })
             });

@@ -1,13 +1,13 @@
 //! Reusable buffers of a step's pairwise terms (`docs/performance.md`, "Spatial grid"): the
-//! uniform hash grid, its neighbour ids, the defender–defender avoidance terms and the
-//! closest-pair sweep's order. Rebuildable at
+//! avoidance's buffers (its sweep along `x` or its uniform hash grid), the defender–defender
+//! avoidance terms and the closest-pair sweep's order. Rebuildable at
 //! any time (not part of the state); allocation-free once warmed up.
 
 use stringnet_math::Vec3;
-use stringnet_math::avoidance::{AvoidanceParams, avoidance_accels_pairwise};
-use stringnet_math::spatial_grid::{SpatialGrid, closest_pair_sq};
+use stringnet_math::avoidance::{AvoidanceParams, PairwiseBuffers, avoidance_accels_pairwise};
+use stringnet_math::spatial_grid::closest_pair_sq;
 
-/// Up to this many defenders the avoidance terms use the double loop; above it, the grid
+/// Up to this many defenders the avoidance terms use the sweep along `x`; above it, the grid
 /// (measured by callgrind over the first seconds of the large scenarios: the grid costs more at
 /// 100 defenders, 5 % less at 200; `docs/performance.md`).
 pub const BRUTE_FORCE_MAX_AGENTS: usize = 150;
@@ -15,8 +15,7 @@ pub const BRUTE_FORCE_MAX_AGENTS: usize = 150;
 /// The buffers; see the module docs.
 #[derive(Debug, Clone, Default)]
 pub struct PairwiseScratch {
-    grid: SpatialGrid,
-    neighbours: Vec<usize>,
+    avoidance_buffers: PairwiseBuffers,
     avoidance_mps2: Vec<Vec3>,
     /// Defender ids sorted by `x`, kept between steps for the closest-pair sweep.
     closest_pair_order: Vec<usize>,
@@ -36,8 +35,7 @@ impl PairwiseScratch {
             velocities_mps,
             params,
             BRUTE_FORCE_MAX_AGENTS,
-            &mut self.grid,
-            &mut self.neighbours,
+            &mut self.avoidance_buffers,
             &mut self.avoidance_mps2,
         );
         &self.avoidance_mps2
