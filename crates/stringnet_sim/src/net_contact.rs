@@ -134,6 +134,9 @@ pub struct NetContactResolver {
     path_boxes: Vec<(Vec3, Vec3)>,
     /// Per corner, the box (min, max) [m; world] of its positions at both ends of the step.
     corner_boxes: Vec<(Vec3, Vec3)>,
+    /// Per corner, the sides of the paths' grown union box that its box lies wholly beyond
+    /// (bits 0–2: below in x, y, z; bits 3–5: above).
+    corner_outcodes: Vec<u32>,
     steps_since_contact: Vec<u32>,
 }
 
@@ -148,6 +151,7 @@ impl NetContactResolver {
             grid: SphereGrid::default(),
             path_boxes: Vec::new(),
             corner_boxes: Vec::new(),
+            corner_outcodes: Vec::new(),
             steps_since_contact: Vec::new(),
         }
     }
@@ -233,7 +237,33 @@ impl NetContactResolver {
             all_hi = all_hi.max(*p_hi);
         }
         let skin = self.params.skin_m;
+        // Outcodes (Cohen–Sutherland) against the union box grown by twice the largest face margin
+        // (`grown_box`'s over the whole net's box: the skin, 1e-6 of the net's size, 1e-9 of its
+        // coordinates, so at least every face's, with room to spare for the comparisons'
+        // round-off): a face whose three corners lie beyond one side has its grown box beyond that
+        // side of the union box, so the test below would reject it; a few bit operations reject
+        // it first. An overflowing margin rejects nothing.
+        let (net_lo, net_hi) =
+            self.corner_boxes.iter().fold(
+                (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
+                |(lo, hi), (c_lo, c_hi)| (lo.min(*c_lo), hi.max(*c_hi)),
+            );
+        let (_, net_grown_hi) = grown_box(net_lo, net_hi, skin);
+        let margin = Vec3::splat(2.0 * (net_grown_hi - net_hi).max_element());
+        let (out_lo, out_hi) = (all_lo - margin, all_hi + margin);
+        self.corner_outcodes.clear();
+        self.corner_outcodes.extend(
+            self.corner_boxes
+                .iter()
+                .map(|(lo, hi)| hi.cmplt(out_lo).bitmask() | lo.cmpgt(out_hi).bitmask() << 3),
+        );
+        let outcodes = &self.corner_outcodes;
         net.faces.iter().any(|face| {
+            if let [Some(a), Some(b), Some(c)] = face.map(|j| outcodes.get(j))
+                && a & b & c != 0
+            {
+                return false;
+            }
             let Some((lo, hi)) = grown_face_box(&self.corner_boxes, *face, skin) else { return false };
             !(all_lo.cmpgt(hi).any() || all_hi.cmplt(lo).any())
                 && self.path_boxes.iter().any(|(p_lo, p_hi)| !(p_lo.cmpgt(hi).any() || p_hi.cmplt(lo).any()))
