@@ -173,9 +173,18 @@ impl NetContactResolver {
             self.steps_since_contact = vec![u32::MAX; n_att];
         }
         let mut summary = ContactSummary::default();
-        // Bounding sphere of every corner over the step; the face cache is built only when some
-        // attacker path comes near it (cost O(corners + attackers) otherwise).
-        let net_sphere = bounding_sphere(net.corners_before_m.iter().chain(net.corners_after_m));
+        // Two culls, each proving that the step has no contact: the face boxes first (a swarm
+        // inside a closed net is near the net's bounding sphere at every step, so the sphere
+        // would not cull it), then the bounding sphere of every corner over the step. The face
+        // cache is built only when some attacker path comes near both (cost O(corners + faces +
+        // attackers) otherwise).
+        let meets_a_face_box =
+            self.some_face_box_meets_a_path(net, &attackers_before_m[..n_att], &positions_m[..n_att]);
+        let net_sphere = if meets_a_face_box {
+            bounding_sphere(net.corners_before_m.iter().chain(net.corners_after_m))
+        } else {
+            None
+        };
         let near = |(c, r): (Vec3, f64), p0: Vec3, p1: Vec3| {
             (0.5 * (p0 + p1)).distance(c) <= r + 0.5 * p0.distance(p1) + self.params.skin_m
         };
@@ -186,9 +195,7 @@ impl NetContactResolver {
                 .take(n_att)
                 .any(|(p0, p1)| near(sphere, *p0, *p1))
         });
-        if !any_near
-            || !self.some_face_box_meets_a_path(net, &attackers_before_m[..n_att], &positions_m[..n_att])
-        {
+        if !any_near {
             for s in &mut self.steps_since_contact {
                 *s = s.saturating_add(1);
             }
