@@ -234,7 +234,7 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
     fi
   fi
   echo
-  echo "## What changed (outputs byte-identical but the PNGs' bytes: the same pixels)"
+  echo "## What changed (rounds one to three and the fourth's exact part: outputs byte-identical but the PNGs' bytes)"
   echo
   cat <<'NOTES'
 Every bundled scenario's `summary.json` (but `wall_time_s`), `trajectory.csv`, `events.json`
@@ -315,6 +315,51 @@ large-100v50 and the adversarial split-3 and press (large-200v100 too for the de
   extra test cost more than the zero additions it saved). Left as they are: the tracker's
   `exp`/`ln` (already the cheapest exact form), RK4 (≈ 180 instructions per agent-step), and in
   large-200v100 the gathering plan at setup (bottleneck assignment, ≈ 0.9 G of the first 10 s).
+
+Fourth round (2026-12-24, issue 14: the simulation itself), **output-changing** (recorded in
+`docs/paper_map.md`, "Simulation speed"):
+
+- **Attackers decide at 10 Hz**: the leader–follower policy is evaluated on every 10th step
+  (`[attackers.model] decision_period_s`, default 0.1 s) and its commands are held in between.
+  Callgrind `profile_run default` 1.261 → 0.759 G instructions (2683 → 1607 per agent-step; the
+  run is 86 steps longer). Outputs of the leader–follower scenarios change (one-line results
+  before → after): default herded at 180.65 → 181.51 s, closest approach to P 128.7 → 128.4 m;
+  head-on 146.78 → 146.58 s, 243.7 → 244.1 m; from-above 157.78 → 158.13 s, 234.7 → 235.2 m;
+  close-start 158.02 → 157.76 s, 120.2 → 120.4 m; all still herded with 0 edge violations,
+  0 warnings and 0 net contacts. The other leader–follower scenarios: from-below 196.2 → 196.7 s
+  (125.2 → 125.1 m), twelve-vs-four 172.7 → 173.3 s (137.9 → 137.7 m), s-behind-p 216.6 → 217.1 s
+  (72.5 → 74.3 m), minimum-team 171.9 → 172.7 s (145.0 → 144.8 m), beyond-sensing 181.6 →
+  182.6 s (123.0 → 122.5 m), two-defenders-lost 235.6 → 236.9 s (85.9 → 84.7 m), large-100v50
+  262.9 → 243.2 s (197.2 → 192.2 m), large-200v100 318.6 → 309.3 s (246.4 → 246.3 m); all still
+  herded, 0 edge violations, 0 warnings, 0 net contacts. `straight-to-goal` and the adversarial
+  scenarios (other models, still deciding every step) are byte-identical.
+
+Fourth round, exact (outputs byte-identical to the 10 Hz attackers' on 19 bundled scenarios:
+summary but `wall_time_s`, trajectory, events, net; default, straight-to-goal, head-on,
+from-above, close-start, from-below, twelve-vs-four, s-behind-p, minimum-team, beyond-sensing,
+two-defenders-lost, large-100v50 and the seven adversarial):
+
+- **Defender–defender avoidance**: a sweep along x (the order kept between steps, as the
+  closest-pair metric's) finds the pairs within the blending range, applied in ascending
+  `(i, j)`: each defender's terms in ascending partner id as in the double loop (the existing
+  bit-equal property test). Callgrind `profile_run default` 0.759 → 0.723 G.
+- **Net contacts' face-box cull**: outcodes of each corner's box against the paths' union box
+  grown by twice the largest face margin; a face whose three corners lie beyond one side is
+  rejected by a bit test before its box is built (the existing fast-vs-per-pair property test).
+  Callgrind `profile_run default` 0.723 → 0.705 G.
+- **Net contacts' culls in the other order**: the face-box cull before the corners' bounding
+  sphere, which is built only when a face box meets a path (a swarm inside a closed net is near
+  the sphere at every step, so the sphere culled nothing there). Callgrind `profile_run default`
+  0.705 → 0.687 G (1456 per agent-step, the bare loop 135); `profile_run straight-to-goal` (no
+  model change) 1.336 → 1.293 G over the three exact changes (1.336 G measured at `9e20642`).
+
+Criterion over the fourth round (short measurement, base and after alternated twice in one
+session, the bare loop in each run, the machine shared with other work): default, no recording
+115 → 69–77 ms (181.51 s simulated: 2370–2640× real time; bare loop 14.3–15.2 ms, so 4.8–5.1×
+the bare loop per agent-step); straight-to-goal 155–156 → 151–154 ms. The tables above (one
+`performance_table.sh` run on an idle machine, 2026-12-24): default 112.2 → 81.1 ms (1618× →
+2239×; bare loop 14.9 ms, 5.4× per agent-step); large-200v100 with every output 10.3 → 3.8 s
+(31× → 81×). The 3000× target (≤ 60 ms) is not met.
 NOTES
 } >"$work/performance.md"
 mv "$work/performance.md" "$out_md"
