@@ -32,7 +32,7 @@
 
 use crate::Vec3;
 use crate::param::{ParamError, non_negative, positive};
-use crate::spatial_grid::{SpatialGrid, sort_by_x_kept};
+use crate::spatial_grid::{SpatialGrid, sweep_pairs_along_x};
 
 /// Coefficients `[A0, A1, A2, A3]` of the blending cubic on `[inner_m, outer_m]` (design §B2.1).
 ///
@@ -436,8 +436,8 @@ pub struct PairwiseBuffers {
 /// of zeros, which a sum starting at `+0` cannot see), and agent `i` accumulates its terms in
 /// ascending `j`, the brute-force order (`docs/performance.md`). Above `brute_force_max` agents
 /// the pairs come from the grid (rebuilt here with cells of `blend_outer_m`); at or below it,
-/// from a sweep along `x` ([`sort_by_x_kept`]): for each agent the sweep stops at the first later
-/// one whose `dx²` is at least `blend_outer_m²` (a rounded sum of non-negative squares is at
+/// from a sweep along `x` ([`sweep_pairs_along_x`]): for each agent the sweep stops at the first
+/// later one whose `dx²` is at least `blend_outer_m²` (a rounded sum of non-negative squares is at
 /// least each one, and `|dx|` grows along the sorted `x`, so no later pair is in range), and the
 /// pairs found are applied in ascending `(i, j)`: each agent sees its terms in ascending partner
 /// id, as the double loop applied them. Agents at non-finite positions get no term (their
@@ -468,23 +468,14 @@ pub fn avoidance_accels_pairwise(
     let outer_sq = params.blend_outer_m * params.blend_outer_m;
     if n <= brute_force_max {
         let (order, pairs) = (&mut buffers.order_by_x, &mut buffers.pairs);
-        sort_by_x_kept(&positions_m[..n], order);
         pairs.clear();
-        for (k, &i) in order.iter().enumerate() {
-            let ri = positions_m[i];
-            for &j in &order[k + 1..] {
-                let rj = positions_m[j];
-                let dx = rj.x - ri.x;
-                if dx * dx >= outer_sq {
-                    break;
-                }
-                // The cull of `avoidance_accel`, as in the brute-force sum.
-                let d2 = ri.distance_squared(rj);
-                if d2 < outer_sq && d2 > 0.0 {
-                    pairs.push((i.min(j), i.max(j)));
-                }
+        sweep_pairs_along_x(&positions_m[..n], order, outer_sq, |i, j, d2, bound_sq| {
+            // The cull of `avoidance_accel`, as in the brute-force sum.
+            if d2 < outer_sq && d2 > 0.0 {
+                pairs.push((i.min(j), i.max(j)));
             }
-        }
+            bound_sq
+        });
         pairs.sort_unstable();
         for &(i, j) in pairs.iter() {
             let u =

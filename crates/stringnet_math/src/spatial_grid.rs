@@ -193,20 +193,34 @@ pub fn sort_by_x_kept(points_m: &[Vec3], order: &mut Vec<usize>) {
 /// assert_eq!(closest_pair_sq(&p, 4.0, &mut order), 4.0);
 /// ```
 pub fn closest_pair_sq(points_m: &[Vec3], bound_sq: f64, order: &mut Vec<usize>) -> f64 {
+    sweep_pairs_along_x(points_m, order, bound_sq, |_, _, d2, closest_sq| closest_sq.min(d2))
+}
+
+/// The sweep along `x` shared by the pairwise terms: `order` is sorted by `x`
+/// ([`sort_by_x_kept`]), then for each point in that order every later point `j` is visited,
+/// `visit(i, j, |r_i − r_j|², bound_sq)` returning the bound for the pairs after it, until the
+/// first `j` whose `dx²` is at least the bound (no later pair can be within it: a rounded sum of
+/// non-negative squares is at least each one, and `|dx|` grows along the sorted `x`). Returns
+/// the last bound.
+pub fn sweep_pairs_along_x(
+    points_m: &[Vec3],
+    order: &mut Vec<usize>,
+    mut bound_sq: f64,
+    mut visit: impl FnMut(usize, usize, f64, f64) -> f64,
+) -> f64 {
     sort_by_x_kept(points_m, order);
-    let mut closest_sq = bound_sq;
     for (k, &i) in order.iter().enumerate() {
         let a = points_m[i];
         for &j in &order[k + 1..] {
             let b = points_m[j];
             let dx = b.x - a.x;
-            if dx * dx >= closest_sq {
+            if dx * dx >= bound_sq {
                 break;
             }
-            closest_sq = closest_sq.min(a.distance_squared(b));
+            bound_sq = visit(i, j, a.distance_squared(b), bound_sq);
         }
     }
-    closest_sq
+    bound_sq
 }
 
 #[cfg(test)]

@@ -555,7 +555,7 @@ impl Mission {
                 };
                 self.world.defence.unsettled_since_s = None;
                 self.world.defence.beaters_due = false;
-                self.reallocate(&changes, events)?;
+                self.reallocate(&changes, &excluded, events)?;
             }
             self.update_team_estimates();
             self.closed_loop_checks(events);
@@ -628,6 +628,7 @@ impl Mission {
     fn reallocate(
         &mut self,
         cluster_events: &[ClusterEvent],
+        excluded: &[bool],
         events: &mut Vec<Event>,
     ) -> Result<(), MissionError> {
         let t_s = self.world.t_s;
@@ -668,7 +669,7 @@ impl Mission {
         // A part of the swarm out of sight will need a team when it comes back: the spare
         // defenders are not all given to the clusters in sight (`docs/paper_map.md`, "Closed-loop
         // defence", "Part of the swarm out of sight").
-        let out_of_sight = w.defence.part_out_of_sight(&held_attackers(&w.teams, &w.fates));
+        let out_of_sight = w.defence.part_out_of_sight(excluded);
         let orders = if free_clusters.is_empty() {
             Orders { reserves: available.iter().map(|d| d.id).collect(), ..Orders::default() }
         } else {
