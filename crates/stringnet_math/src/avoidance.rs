@@ -32,7 +32,6 @@
 
 use crate::Vec3;
 use crate::param::{ParamError, non_negative, positive};
-use crate::spatial_grid::{SpatialGrid, sweep_pairs_along_x};
 
 /// Coefficients `[A0, A1, A2, A3]` of the blending cubic on `[inner_m, outer_m]` (design §B2.1).
 ///
@@ -416,82 +415,47 @@ pub fn avoidance_accel_against_all(
         .fold(Vec3::ZERO, |acc, (_, (&r_j, &v_j))| acc + avoidance_accel(r_i, v_i, r_j, v_j, params))
 }
 
-/// Reusable buffers of [`avoidance_accels_pairwise`]; not state (any contents give the same
-/// result), allocation-free once warmed up.
-#[derive(Debug, Clone, Default)]
-pub struct PairwiseBuffers {
-    /// The grid (above `brute_force_max` agents) and its neighbour ids.
-    grid: SpatialGrid,
-    neighbours: Vec<usize>,
-    /// Agent ids sorted by `x`, kept between calls (the sweep's order).
-    order_by_x: Vec<usize>,
-    /// The sweep's pairs `(i, j)`, `i < j`, within the blending range.
-    pairs: Vec<(usize, usize)>,
-}
-
 /// Every agent's defender–defender term at once: `out_mps2[i]` =
 /// [`avoidance_accel_against_all`]`(i, …)` to the last bit, for every `i` (`out_mps2` is resized
-/// to the agent count). Each pair within the blending range is evaluated once: `u_p(j, i)` is
-/// `−u_p(i, j)` exactly (every operation is odd in `r_i − r_j` and `v_i − v_j`, up to the sign
-/// of zeros, which a sum starting at `+0` cannot see), and agent `i` accumulates its terms in
-/// ascending `j`, the brute-force order (`docs/performance.md`). Above `brute_force_max` agents
-/// the pairs come from the grid (rebuilt here with cells of `blend_outer_m`); at or below it,
-/// from a sweep along `x` ([`sweep_pairs_along_x`]): for each agent the sweep stops at the first
-/// later one whose `dx²` is at least `blend_outer_m²` (a rounded sum of non-negative squares is at
-/// least each one, and `|dx|` grows along the sorted `x`, so no later pair is in range), and the
-/// pairs found are applied in ascending `(i, j)`: each agent sees its terms in ascending partner
-/// id, as the double loop applied them. Agents at non-finite positions get no term (their
-/// distances are NaN or infinite).
+/// to the agent count), given `pairs`: ascending pairs `(i, j)`, `i < j`, a superset of those
+/// within `blend_outer_m` (a [`PairList`](crate::pair_list::PairList)'s). Each pair within the
+/// blending range is evaluated once: `u_p(j, i)` is `−u_p(i, j)` exactly (every operation is odd
+/// in `r_i − r_j` and `v_i − v_j`, up to the sign of zeros, which a sum starting at `+0` cannot
+/// see); the pairs are culled here on the squared distance as [`avoidance_accel`] culls them, so
+/// agent `i` accumulates exactly its terms, in ascending `j`: the brute-force order
+/// (`docs/performance.md`). Agents at non-finite positions get no term (their distances are NaN
+/// or infinite); pairs naming an agent out of range are skipped.
 ///
 /// ```
-/// use stringnet_math::{Vec3, avoidance::{AvoidanceParams, PairwiseBuffers, avoidance_accel_against_all, avoidance_accels_pairwise}};
+/// use stringnet_math::{Vec3, avoidance::{AvoidanceParams, avoidance_accel_against_all, avoidance_accels_over_pairs}};
+/// use stringnet_math::pair_list::PairList;
 /// let p = AvoidanceParams::defender_default();
 /// let pos = [Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0), Vec3::new(-4.0, 1.0, 0.0)];
 /// let vel = [Vec3::X, Vec3::ZERO, Vec3::Y];
-/// let (mut buffers, mut out) = (PairwiseBuffers::default(), Vec::new());
-/// avoidance_accels_pairwise(&pos, &vel, &p, 0, &mut buffers, &mut out);
+/// let (mut list, mut out) = (PairList::default(), Vec::new());
+/// let pairs = list.pairs(&pos, p.blend_outer_m, 5.0);
+/// avoidance_accels_over_pairs(&pos, &vel, &p, pairs, &mut out);
 /// for i in 0..3 {
 ///     assert_eq!(out[i], avoidance_accel_against_all(i, &pos, &vel, &p));
 /// }
 /// ```
-pub fn avoidance_accels_pairwise(
+pub fn avoidance_accels_over_pairs(
     positions_m: &[Vec3],
     velocities_mps: &[Vec3],
     params: &AvoidanceParams,
-    brute_force_max: usize,
-    buffers: &mut PairwiseBuffers,
+    pairs: &[(usize, usize)],
     out_mps2: &mut Vec<Vec3>,
 ) {
     let n = positions_m.len().min(velocities_mps.len());
     out_mps2.clear();
     out_mps2.resize(positions_m.len(), Vec3::ZERO);
     let outer_sq = params.blend_outer_m * params.blend_outer_m;
-    if n <= brute_force_max {
-        let (order, pairs) = (&mut buffers.order_by_x, &mut buffers.pairs);
-        pairs.clear();
-        sweep_pairs_along_x(&positions_m[..n], order, outer_sq, |i, j, d2, bound_sq| {
-            // The cull of `avoidance_accel`, as in the brute-force sum.
-            if d2 < outer_sq && d2 > 0.0 {
-                pairs.push((i.min(j), i.max(j)));
-            }
-            bound_sq
-        });
-        pairs.sort_unstable();
-        for &(i, j) in pairs.iter() {
-            let u =
-                avoidance_accel(positions_m[i], velocities_mps[i], positions_m[j], velocities_mps[j], params);
-            out_mps2[i] += u;
-            out_mps2[j] -= u;
-        }
-        return;
-    }
-    let (grid, neighbours) = (&mut buffers.grid, &mut buffers.neighbours);
-    grid.rebuild(&positions_m[..n], params.blend_outer_m);
-    for i in 0..n {
-        grid.neighbours_within(positions_m[i], params.blend_outer_m, neighbours);
-        for &j in neighbours.iter().filter(|&&j| j > i) {
-            let u =
-                avoidance_accel(positions_m[i], velocities_mps[i], positions_m[j], velocities_mps[j], params);
+    for &(i, j) in pairs.iter().filter(|&&(i, j)| i < n && j < n) {
+        let (r_i, r_j) = (positions_m[i], positions_m[j]);
+        // The cull of `avoidance_accel`, as in the brute-force sum.
+        let d2 = r_i.distance_squared(r_j);
+        if d2 < outer_sq && d2 > 0.0 {
+            let u = avoidance_accel(r_i, velocities_mps[i], r_j, velocities_mps[j], params);
             out_mps2[i] += u;
             out_mps2[j] -= u;
         }
@@ -501,6 +465,7 @@ pub fn avoidance_accels_pairwise(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::pair_list::PairList;
     use proptest::prelude::*;
 
     #[test]
@@ -558,8 +523,10 @@ mod tests {
     }
 
     proptest! {
-        /// Claim: the pairwise evaluation (double loop and grid) equals the per-agent brute-force
-        /// sum bit for bit, with clusters inside the blending range and coincident agents.
+        /// Claim: the pairwise evaluation (pair list built by the sweep or the grid, then kept
+        /// while the agents move up to 0.1 s at their speeds, then rebuilt) equals the per-agent
+        /// brute-force sum bit for bit, with clusters inside the blending range and coincident
+        /// agents.
         #[test]
         fn pairwise_avoidance_equals_per_agent_sums_bitwise(
             spread in prop::collection::vec((-60.0..60.0f64, -60.0..60.0f64, -20.0..20.0f64), 1..60),
@@ -570,12 +537,16 @@ mod tests {
             pos.push(pos[0]);
             let vel: Vec<Vec3> = pos.iter().zip(&speeds).map(|(_, &(x, y, z))| Vec3::new(x, y, z)).collect();
             let p = AvoidanceParams::defender_default();
-            let (mut buffers, mut out) = (PairwiseBuffers::default(), Vec::new());
-            for brute_force_max in [0, usize::MAX] {
-                avoidance_accels_pairwise(&pos, &vel, &p, brute_force_max, &mut buffers, &mut out);
-                for (i, u) in out.iter().enumerate() {
-                    let brute = avoidance_accel_against_all(i, &pos, &vel, &p);
-                    prop_assert_eq!(u.to_array().map(f64::to_bits), brute.to_array().map(f64::to_bits), "agent {}", i);
+            for grid_above in [0, usize::MAX] {
+                let (mut list, mut out) = (PairList::with_grid_above(grid_above), Vec::new());
+                for dt_s in [0.0, 0.05, 0.1, 1.0] {
+                    let moved: Vec<Vec3> = pos.iter().zip(&vel).map(|(r, v)| *r + dt_s * *v).collect();
+                    let pairs = list.pairs(&moved, p.blend_outer_m, 5.0);
+                    avoidance_accels_over_pairs(&moved, &vel, &p, pairs, &mut out);
+                    for (i, u) in out.iter().enumerate() {
+                        let brute = avoidance_accel_against_all(i, &moved, &vel, &p);
+                        prop_assert_eq!(u.to_array().map(f64::to_bits), brute.to_array().map(f64::to_bits), "agent {}", i);
+                    }
                 }
             }
         }

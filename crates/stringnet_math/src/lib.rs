@@ -20,6 +20,7 @@ pub mod mesh;
 pub mod min_defenders;
 #[cfg(feature = "miqp")]
 pub mod miqp;
+pub mod pair_list;
 pub mod param;
 pub mod spatial_grid;
 #[cfg(test)]

@@ -1,12 +1,14 @@
 //! Where the spatial grid pays (`docs/performance.md`): the defender–defender avoidance of every
-//! defender by the sweep along x and through the grid, for teams on a sphere of slots 10 m apart
-//! (the formations' spacing scale), each defender 3 m off its slot.
+//! defender with its pair list rebuilt at every call by the sweep along x and through the grid
+//! (skin 0), and with the list kept (the steady state between rebuilds), for teams on a sphere of
+//! slots 10 m apart (the formations' spacing scale), each defender 3 m off its slot.
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use stringnet_math::Vec3;
-use stringnet_math::avoidance::{AvoidanceParams, PairwiseBuffers, avoidance_accels_pairwise};
+use stringnet_math::avoidance::{AvoidanceParams, avoidance_accels_over_pairs};
+use stringnet_math::pair_list::PairList;
 
 fn team(n: usize) -> (Vec<Vec3>, Vec<Vec3>) {
     let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
@@ -30,11 +32,14 @@ fn avoidance(c: &mut Criterion) {
     let params = AvoidanceParams::fitted_to_slots(10.0).expect("valid spacing");
     for n in [20, 32, 48, 64, 100, 200] {
         let (p, v) = team(n);
-        for (label, brute_force_max) in [("sweep", usize::MAX), ("grid", 0)] {
-            let (mut buffers, mut out) = (PairwiseBuffers::default(), Vec::new());
+        for (label, grid_above, skin_m) in
+            [("sweep", usize::MAX, 0.0), ("grid", 0, 0.0), ("kept", usize::MAX, 5.0)]
+        {
+            let (mut list, mut out) = (PairList::with_grid_above(grid_above), Vec::new());
             g.bench_with_input(BenchmarkId::new(label, n), &n, |b, _| {
                 b.iter(|| {
-                    avoidance_accels_pairwise(&p, &v, &params, brute_force_max, &mut buffers, &mut out);
+                    let pairs = list.pairs(&p, params.blend_outer_m, skin_m);
+                    avoidance_accels_over_pairs(&p, &v, &params, pairs, &mut out);
                     black_box(out[0])
                 })
             });

@@ -1243,7 +1243,8 @@ impl Mission {
         positions.clear();
         positions.extend(self.world.defenders.iter().map(|d| d.position_m));
         let bound_sq = m.min_defender_separation_m * m.min_defender_separation_m;
-        m.min_defender_separation_m = self.scratch.pairwise.closest_pair_sq(positions, bound_sq).sqrt();
+        m.min_defender_separation_m =
+            self.scratch.pairwise.closest_pair_sq(positions, bound_sq, &self.derived.avoidance).sqrt();
     }
 
     /// Runs to the end, calling `observe` after every step; returns the outcome.
