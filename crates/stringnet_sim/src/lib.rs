@@ -8,6 +8,7 @@ pub mod defence;
 pub mod derived;
 pub mod fixed_decimal;
 pub mod mission;
+pub mod net_clearance;
 pub mod net_contact;
 pub mod outcome;
 pub mod pairwise;

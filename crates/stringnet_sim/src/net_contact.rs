@@ -48,6 +48,8 @@ use stringnet_math::geometry::{
 };
 use stringnet_math::param::{ParamError, positive};
 
+use crate::net_clearance::NetClearance;
+
 /// How many times one attacker's corrected motion is re-tested within a step.
 pub const MAX_PASSES: usize = 4;
 
@@ -138,6 +140,8 @@ pub struct NetContactResolver {
     /// (bits 0–2: below in x, y, z; bits 3–5: above).
     corner_outcodes: Vec<u32>,
     steps_since_contact: Vec<u32>,
+    /// The last contact-free step's clearance (scratch: with none the full test runs).
+    clearance: NetClearance,
 }
 
 impl NetContactResolver {
@@ -153,6 +157,7 @@ impl NetContactResolver {
             corner_boxes: Vec::new(),
             corner_outcodes: Vec::new(),
             steps_since_contact: Vec::new(),
+            clearance: NetClearance::default(),
         }
     }
 
@@ -160,6 +165,10 @@ impl NetContactResolver {
     /// start of the step; `positions_m` and `velocities_mps` hold their integrated states at the
     /// end and are corrected in place. Events are appended to `events` (in attacker order). Faces
     /// naming a corner out of range are ignored.
+    ///
+    /// First the clearance certificate of an earlier step ([`NetClearance`]): when it proves that
+    /// no path comes near a face, nothing else is tested; otherwise the full test, after which
+    /// the end of the step may be certified.
     pub fn resolve(
         &mut self,
         net: &NetStep<'_>,
@@ -172,6 +181,41 @@ impl NetContactResolver {
         if self.steps_since_contact.len() != n_att {
             self.steps_since_contact = vec![u32::MAX; n_att];
         }
+        if self.clearance.proves_no_contact(
+            net.faces,
+            net.corners_before_m,
+            net.corners_after_m,
+            &attackers_before_m[..n_att],
+            &positions_m[..n_att],
+        ) {
+            for s in &mut self.steps_since_contact {
+                *s = s.saturating_add(1);
+            }
+            return ContactSummary::default();
+        }
+        let summary =
+            self.resolve_full(net, &attackers_before_m[..n_att], positions_m, velocities_mps, events);
+        let skin_m = self.params.skin_m;
+        self.clearance.after_full_test(
+            net.faces,
+            net.corners_after_m,
+            &positions_m[..n_att],
+            skin_m,
+            summary.contacts == 0,
+        );
+        summary
+    }
+
+    /// The full test of one step (see [`Self::resolve`]): the culls, then every attacker's passes.
+    fn resolve_full(
+        &mut self,
+        net: &NetStep<'_>,
+        attackers_before_m: &[Vec3],
+        positions_m: &mut [Vec3],
+        velocities_mps: &mut [Vec3],
+        events: &mut Vec<ContactEvent>,
+    ) -> ContactSummary {
+        let n_att = attackers_before_m.len();
         let mut summary = ContactSummary::default();
         // Two culls, each proving that the step has no contact: the face boxes first (a swarm
         // inside a closed net is near the net's bounding sphere at every step, so the sphere
