@@ -426,9 +426,10 @@ mod tests {
         let f = formations(20, 50.0, 1.2).unwrap();
         let at_half = f.slots_at_azimuth_scale(0.5);
         let at_one = f.slots_at_azimuth_scale(1.0);
-        for l in 0..f.n {
-            assert!((at_half[l] - f.hemisphere_in_body[l]).length() < 1e-12);
-            assert!((at_one[l] - f.sphere_in_body[l]).length() < 1e-9);
+        // Bit for bit at s = ½: the enclosing phase reads the stored hemisphere before the morph.
+        assert_eq!(at_half, f.hemisphere_in_body);
+        for (l, one) in at_one.iter().enumerate() {
+            assert!((*one - f.sphere_in_body[l]).length() < 1e-9);
             assert!(
                 (f.plane_in_body[l] - map_hemisphere_to_plane(f.hemisphere_in_body[l], 1.2)).length() < 1e-12
             );

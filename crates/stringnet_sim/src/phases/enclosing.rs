@@ -100,7 +100,12 @@ impl Enclosing {
         };
         let (slots, behind) = (&mut scratch.slots_in_body, &mut scratch.slots_behind_in_body);
         slots.resize(f.n, Vec3::ZERO);
-        f.write_slots_at_azimuth_scale(s, slots);
+        if self.morph_start_s.is_none() {
+            // The hemisphere is the morph at s = ½, computed once by the same function.
+            slots.copy_from_slice(&f.hemisphere_in_body);
+        } else {
+            f.write_slots_at_azimuth_scale(s, slots);
+        }
         // d slot / d s by a backward difference (the map is smooth in s), only while the morph
         // moves the slots: before and after it the slots are still in the body.
         const DS: f64 = 1e-6;
