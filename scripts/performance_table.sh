@@ -234,7 +234,7 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
     fi
   fi
   echo
-  echo "## What changed (rounds one to three and the fourth's exact part: outputs byte-identical but the PNGs' bytes)"
+  echo "## What changed (rounds one to three, the fourth's exact part and the fifth: outputs byte-identical but the PNGs' bytes)"
   echo
   cat <<'NOTES'
 Every bundled scenario's `summary.json` (but `wall_time_s`), `trajectory.csv`, `events.json`
@@ -360,6 +360,41 @@ the bare loop per agent-step); straight-to-goal 155–156 → 151–154 ms. The 
 `performance_table.sh` run on an idle machine, 2026-12-24): default 112.2 → 81.1 ms (1618× →
 2239×; bare loop 14.9 ms, 5.4× per agent-step); large-200v100 with every output 10.3 → 3.8 s
 (31× → 81×). The 3000× target (≤ 60 ms) is not met.
+
+Fifth round (2026-12-24, issue 14: the simulation itself), exact, outputs byte-identical
+(summary but `wall_time_s`, trajectory, events, net) on the 19 bundled scenarios and on 60
+episodes of the adversarial battery (`results.csv` but `wall_time_s`):
+
+- **Pair list** (`stringnet_math::pair_list::PairList`): a Verlet neighbour list with a skin of
+  5 m (`stringnet_sim::pairwise::PAIR_LIST_SKIN_M`) shared by the defender–defender avoidance
+  and the closest-pair metric: the pairs within the blending range plus the skin when built,
+  kept until a defender has moved half the skin (less a round-off slack), so it holds every pair
+  within range; the avoidance culls and applies them in ascending `(i, j)`, the double loop's
+  order (property tests: the culled pairs equal the double loop's along random motions, through
+  the sweep and the grid; the avoidance bit-equal to the per-defender sums after moves; the
+  closest pair bit-equal to the sweep's). It replaces an insertion sort and a sweep along x,
+  twice per step; the list is rebuilt every 25 steps or more. The grid's switch-over (150
+  defenders) moved with it to `pair_list::GRID_ABOVE_POINTS`. Callgrind `profile_run default`
+  0.686 → 0.627 G.
+- **Net clearance** (`stringnet_sim::net_clearance::NetClearance`): after a contact-free step,
+  the exact distance from the attackers to the attached faces; while every attacker and every
+  face corner has moved less than half of it since (less a margin ten times the face-box
+  cull's), no path can reach a face and the step skips every contact test. Tried every 4 steps,
+  the wait doubling up to 64 while certificates do not last; with none the full test runs, so
+  it is scratch, not state. Callgrind `profile_run default` 0.627 → 0.599 G.
+- **Enclosing before the morph** reads the stored hemisphere (the morph at s = ½, computed by
+  the same function; the test now asserts it bit for bit) instead of 20 sines and cosines per
+  step. Callgrind `profile_run default` 0.599 → 0.596 G.
+- Over the round: `profile_run default` 0.686 → 0.596 G (1456 → 1262 instructions per
+  agent-step; the bare loop 135), `straight-to-goal` 1.291 → 1.220 G, `large-200v100` first 10 s
+  1.798 → 1.430 G.
+- Tried and not kept: the tracker's two powers without libm (`ln` by the atanh series and `exp`
+  by Taylor, Estrin's scheme, no tables, within 2e-15 of libm): 0.599 → 0.626 G, more, since the
+  build targets baseline x86-64 (no FMA instructions, and `f64::round` is a call), where glibc
+  picks its FMA code at run time; fat LTO with one codegen unit: 0.599 → 0.588 G and 3–6 %
+  faster on the whole process, but a much longer release build (the CLI's Arrow and Parquet
+  dependencies) for every user and CI; one codegen unit alone: more instructions (0.610 G) and
+  slower; thin LTO: no change; `#[inline(always)]` on the agent step: 0.627 → 0.629 G.
 NOTES
 } >"$work/performance.md"
 mv "$work/performance.md" "$out_md"
