@@ -188,9 +188,7 @@ impl NetContactResolver {
             &attackers_before_m[..n_att],
             &positions_m[..n_att],
         ) {
-            for s in &mut self.steps_since_contact {
-                *s = s.saturating_add(1);
-            }
+            self.count_a_step_without_contact();
             return ContactSummary::default();
         }
         let summary =
@@ -204,6 +202,13 @@ impl NetContactResolver {
             summary.contacts == 0,
         );
         summary
+    }
+
+    /// Every attacker's steps since its last contact, one more.
+    fn count_a_step_without_contact(&mut self) {
+        for s in &mut self.steps_since_contact {
+            *s = s.saturating_add(1);
+        }
     }
 
     /// The full test of one step (see [`Self::resolve`]): the culls, then every attacker's passes.
@@ -240,9 +245,7 @@ impl NetContactResolver {
                 .any(|(p0, p1)| near(sphere, *p0, *p1))
         });
         if !any_near {
-            for s in &mut self.steps_since_contact {
-                *s = s.saturating_add(1);
-            }
+            self.count_a_step_without_contact();
             return summary;
         }
         self.build_face_cache(net, &attackers_before_m[..n_att], &positions_m[..n_att]);
