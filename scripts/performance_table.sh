@@ -385,9 +385,14 @@ episodes of the adversarial battery (`results.csv` but `wall_time_s`):
 - **Enclosing before the morph** reads the stored hemisphere (the morph at s = ½, computed by
   the same function; the test now asserts it bit for bit) instead of 20 sines and cosines per
   step. Callgrind `profile_run default` 0.599 → 0.596 G.
-- Over the round: `profile_run default` 0.686 → 0.596 G (1456 → 1262 instructions per
+- **Condition 1 and the run's extremes**: each team's longest attached edge first, and the edges
+  one by one only when one is at the limit or was flagged; the largest speeds and inputs and the
+  closest approach to `P` as one square root of the extreme squared norm (square roots and
+  subtracting `ρ_P` are monotone, so the extreme of the roots is the same bits). Callgrind
+  `profile_run default` 0.596 → 0.588 G.
+- Over the round: `profile_run default` 0.686 → 0.588 G (1456 → 1245 instructions per
   agent-step; the bare loop 135), `straight-to-goal` 1.291 → 1.220 G, `large-200v100` first 10 s
-  1.798 → 1.430 G.
+  1.798 → 1.430 G (the last two before the Condition 1 change).
 - Tried and not kept: the tracker's two powers without libm (`ln` by the atanh series and `exp`
   by Taylor, Estrin's scheme, no tables, within 2e-15 of libm): 0.599 → 0.626 G, more, since the
   build targets baseline x86-64 (no FMA instructions, and `f64::round` is a call), where glibc

@@ -416,15 +416,15 @@ pub fn avoidance_accel_against_all(
 }
 
 /// Every agent's defender–defender term at once: `out_mps2[i]` =
-/// [`avoidance_accel_against_all`]`(i, …)` to the last bit, for every `i` (`out_mps2` is resized
-/// to the agent count), given `pairs`: ascending pairs `(i, j)`, `i < j`, a superset of those
+/// [`avoidance_accel_against_all`]`(i, …)` to the last bit, for every `i` at a finite position
+/// (`out_mps2` is resized to the agent count), given `pairs`: ascending pairs `(i, j)`, `i < j`, a superset of those
 /// within `blend_outer_m` (a [`PairList`](crate::pair_list::PairList)'s). Each pair within the
 /// blending range is evaluated once: `u_p(j, i)` is `−u_p(i, j)` exactly (every operation is odd
 /// in `r_i − r_j` and `v_i − v_j`, up to the sign of zeros, which a sum starting at `+0` cannot
 /// see); the pairs are culled here on the squared distance as [`avoidance_accel`] culls them, so
 /// agent `i` accumulates exactly its terms, in ascending `j`: the brute-force order
-/// (`docs/performance.md`). Agents at non-finite positions get no term (their distances are NaN
-/// or infinite); pairs naming an agent out of range are skipped.
+/// (`docs/performance.md`). Pairs at a NaN or infinite distance are skipped (the brute-force sum
+/// lets a NaN through its cull); pairs naming an agent out of range are skipped.
 ///
 /// ```
 /// use stringnet_math::{Vec3, avoidance::{AvoidanceParams, avoidance_accel_against_all, avoidance_accels_over_pairs}};

@@ -78,11 +78,13 @@ impl PairList {
     }
 
     /// A superset of the pairs `(i, j)`, `i < j`, of `points_m` whose squared distance is below
-    /// `cutoff_m²`, ascending: the kept list if it still covers `points_m` at `cutoff_m`, else
-    /// the list rebuilt for `cutoff_m + skin_m`.
+    /// `cutoff_m²`, ascending: the kept list if it still covers `points_m` at `|cutoff_m|`, else
+    /// the list rebuilt for `|cutoff_m| + skin_m` (a negative or NaN skin counts as 0; a NaN
+    /// cut-off lists no pair, as no squared distance is below NaN).
     pub fn pairs(&mut self, points_m: &[Vec3], cutoff_m: f64, skin_m: f64) -> &[(usize, usize)] {
+        let cutoff_m = cutoff_m.abs();
         if !self.covers(points_m, cutoff_m) {
-            self.rebuild(points_m, cutoff_m + skin_m);
+            self.rebuild(points_m, cutoff_m + skin_m.max(0.0));
         }
         &self.pairs
     }
@@ -161,13 +163,14 @@ mod tests {
     proptest! {
         /// Claim: along any motion, the list's pairs culled at the cut-off are the double loop's
         /// pairs exactly (same pairs, same order), through the sweep and through the grid, for
-        /// any skin (0 included, which rebuilds every call) and cut-offs that change.
+        /// any skin (0, negative and NaN included: rebuilt every call) and cut-offs that change
+        /// (negative ones too: the double loop compares with their square).
         #[test]
         fn culled_pairs_equal_brute_force_along_a_motion(
             start in prop::collection::vec(point(60.0), 0..50),
             clustered in prop::collection::vec(point(3.0), 0..10),
-            steps in prop::collection::vec((prop::collection::vec(point(1.5), 60), 2.0..12.0f64), 1..25),
-            skin in prop::sample::select(vec![0.0, 0.5, 3.0, 10.0]),
+            steps in prop::collection::vec((prop::collection::vec(point(1.5), 61), -12.0..12.0f64), 1..25),
+            skin in prop::sample::select(vec![f64::NAN, -1.0, 0.0, 0.5, 3.0, 10.0]),
             grid_above in prop::sample::select(vec![0usize, usize::MAX]),
         ) {
             let mut points: Vec<Vec3> = start.into_iter().chain(clustered).collect();

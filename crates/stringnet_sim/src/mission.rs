@@ -1198,13 +1198,21 @@ impl Mission {
         let limit = self.scenario.config.stringnet.max_edge_m;
         let defenders = &self.world.defenders;
         let mut longest_sq: f64 = 0.0;
+        let length_sq =
+            |e: &[usize; 2]| defenders[e[0]].position_m.distance_squared(defenders[e[1]].position_m);
         for team in &mut self.world.teams {
             let edges = &team.net.topology.edges;
             let violating = &mut team.edge_violating;
             violating.resize(edges.len(), false);
+            let team_longest_sq = edges.iter().map(length_sq).fold(0.0, f64::max);
+            longest_sq = longest_sq.max(team_longest_sq);
+            // No edge at the limit now and none flagged: nothing starts or ends (the fold skips
+            // NaN lengths, which are not at the limit below either).
+            if team_longest_sq < limit * limit && !violating.contains(&true) {
+                continue;
+            }
             for (k, e) in edges.iter().enumerate() {
-                let length_sq = defenders[e[0]].position_m.distance_squared(defenders[e[1]].position_m);
-                longest_sq = longest_sq.max(length_sq);
+                let length_sq = length_sq(e);
                 let now = length_sq >= limit * limit;
                 if now && !violating[k] {
                     self.world.metrics.edge_violations += 1;
@@ -1225,19 +1233,32 @@ impl Mission {
     fn update_metrics(&mut self) {
         let m = &mut self.world.metrics;
         let (p, rho_p) = (self.derived.protected_centre_m, self.scenario.config.protected_area.radius_m);
-        for a in &self.world.attackers {
-            m.min_attacker_gap_to_p_m = m.min_attacker_gap_to_p_m.min(a.position_m.distance(p) - rho_p);
-            m.max_attacker_speed_mps = m.max_attacker_speed_mps.max(a.velocity_mps.length());
+        // Square roots, and subtracting ρ_P, are monotone in floating point: the extreme of the
+        // squares, then one root, is the extreme of the roots bit for bit (NaNs skipped by
+        // `f64::min`/`max` either way).
+        let largest =
+            |squares: &mut dyn Iterator<Item = f64>| squares.fold(f64::NEG_INFINITY, f64::max).sqrt();
+        let closest_sq = self
+            .world
+            .attackers
+            .iter()
+            .map(|a| a.position_m.distance_squared(p))
+            .fold(f64::INFINITY, f64::min);
+        if !self.world.attackers.is_empty() {
+            m.min_attacker_gap_to_p_m = m.min_attacker_gap_to_p_m.min(closest_sq.sqrt() - rho_p);
         }
-        for u in &self.world.attacker_inputs_mps2 {
-            m.max_attacker_input_mps2 = m.max_attacker_input_mps2.max(u.length());
-        }
-        for u in &self.world.defender_inputs_mps2 {
-            m.max_defender_input_mps2 = m.max_defender_input_mps2.max(u.length());
-        }
-        for a in &self.world.defenders {
-            m.max_defender_speed_mps = m.max_defender_speed_mps.max(a.velocity_mps.length());
-        }
+        m.max_attacker_speed_mps = m
+            .max_attacker_speed_mps
+            .max(largest(&mut self.world.attackers.iter().map(|a| a.velocity_mps.length_squared())));
+        m.max_attacker_input_mps2 = m
+            .max_attacker_input_mps2
+            .max(largest(&mut self.world.attacker_inputs_mps2.iter().map(|u| u.length_squared())));
+        m.max_defender_input_mps2 = m
+            .max_defender_input_mps2
+            .max(largest(&mut self.world.defender_inputs_mps2.iter().map(|u| u.length_squared())));
+        m.max_defender_speed_mps = m
+            .max_defender_speed_mps
+            .max(largest(&mut self.world.defenders.iter().map(|a| a.velocity_mps.length_squared())));
         // The closest pair so far bounds the sweep.
         let positions = &mut self.scratch.defender_positions;
         positions.clear();

@@ -83,6 +83,11 @@ impl NetClearance {
         holds
     }
 
+    /// Whether a certificate is held now.
+    pub fn is_held(&self) -> bool {
+        self.valid
+    }
+
     /// After a step the full test resolved (`contact_free` when it found no contact): certify the
     /// end of the step anew, when an attempt is due. `corners_m` and `attackers_m` are the
     /// positions at the end of the step.
@@ -165,5 +170,88 @@ impl NetClearance {
         self.attackers_m.extend_from_slice(attackers_m);
         self.valid = true;
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A regular tetrahedron net around the origin (inscribed sphere 5.77 m).
+    fn net() -> (Vec<[usize; 3]>, Vec<Vec3>) {
+        let corners = vec![
+            Vec3::new(10.0, 10.0, 10.0),
+            Vec3::new(10.0, -10.0, -10.0),
+            Vec3::new(-10.0, 10.0, -10.0),
+            Vec3::new(-10.0, -10.0, 10.0),
+        ];
+        (vec![[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]], corners)
+    }
+
+    #[test]
+    fn a_certificate_holds_while_the_moves_fit_its_clearance_and_not_after() {
+        let (faces, corners) = net();
+        let attacker = [Vec3::ZERO];
+        let mut c = NetClearance::default();
+        c.after_full_test(&faces, &corners, &attacker, 1e-3, true);
+        assert!(c.is_held());
+        // The inscribed sphere's radius 20/(2·sqrt(3)) ≈ 5.77 m less the margin: 5.76 m, half of
+        // it 2.88 m for each side.
+        assert!((c.allowed_m - 10.0 / 3f64.sqrt()).abs() < 0.02, "{}", c.allowed_m);
+        let moved = [Vec3::new(2.5, 0.0, 0.0)];
+        assert!(c.proves_no_contact(&faces, &corners, &corners, &attacker, &moved));
+        let corners_moved: Vec<Vec3> = corners.iter().map(|p| *p + Vec3::new(-2.8, 0.0, 0.0)).collect();
+        assert!(
+            c.proves_no_contact(&faces, &corners, &corners_moved, &attacker, &moved),
+            "2.5 m, 2.8 m < 2.88 m"
+        );
+        let corners_moved: Vec<Vec3> = corners.iter().map(|p| *p + Vec3::new(-3.0, 0.0, 0.0)).collect();
+        assert!(!c.proves_no_contact(&faces, &corners, &corners_moved, &attacker, &moved), "3 m > 2.88 m");
+        assert!(!c.is_held());
+        assert!(!c.proves_no_contact(&faces, &corners, &corners, &attacker, &attacker), "expired");
+    }
+
+    #[test]
+    fn other_faces_a_missing_or_non_finite_position_void_the_certificate() {
+        let (faces, corners) = net();
+        let attacker = [Vec3::ZERO];
+        for case in 0..4 {
+            let mut c = NetClearance::default();
+            c.after_full_test(&faces, &corners, &attacker, 1e-3, true);
+            let proved = match case {
+                0 => c.proves_no_contact(&faces[..3], &corners, &corners, &attacker, &attacker),
+                1 => c.proves_no_contact(&faces, &corners[..3], &corners, &attacker, &attacker),
+                2 => c.proves_no_contact(&faces, &corners, &corners, &attacker, &[Vec3::NAN]),
+                _ => c.proves_no_contact(&faces, &corners, &corners, &[], &[]),
+            };
+            assert!(!proved, "case {case}");
+        }
+        // A step with contact, a face naming a missing corner or a non-finite position: no
+        // certificate.
+        let mut c = NetClearance::default();
+        c.after_full_test(&faces, &corners, &attacker, 1e-3, false);
+        assert!(!c.is_held());
+        let mut c = NetClearance::default();
+        c.after_full_test(&[[0, 1, 9]], &corners, &attacker, 1e-3, true);
+        assert!(!c.is_held());
+        let mut c = NetClearance::default();
+        c.after_full_test(&faces, &corners, &[Vec3::INFINITY], 1e-3, true);
+        assert!(!c.is_held());
+    }
+
+    #[test]
+    fn attempts_back_off_while_certificates_do_not_last() {
+        let (faces, corners) = net();
+        let mut c = NetClearance::default();
+        // Pressed on a face (0.1 mm off it): no useful clearance, and the next attempts wait.
+        let on_face = [Vec3::new(10.0 / 3.0, 10.0 / 3.0, -10.0 / 3.0) * (1.0 - 1e-5)];
+        let mut attempts = 0;
+        for _ in 0..100 {
+            attempts += usize::from(c.steps_until_retry == 0);
+            c.after_full_test(&faces, &corners, &on_face, 1e-3, true);
+            assert!(!c.is_held());
+        }
+        // The first attempt, then after waits of 4, 8, 16 and 32 steps (the next after 64).
+        assert_eq!(attempts, 5, "{attempts}");
     }
 }

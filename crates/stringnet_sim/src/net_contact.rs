@@ -221,14 +221,14 @@ impl NetContactResolver {
         events: &mut Vec<ContactEvent>,
     ) -> ContactSummary {
         let n_att = attackers_before_m.len();
+        let (positions_m, velocities_mps) = (&mut positions_m[..n_att], &mut velocities_mps[..n_att]);
         let mut summary = ContactSummary::default();
         // Two culls, each proving that the step has no contact: the face boxes first (a swarm
         // inside a closed net is near the net's bounding sphere at every step, so the sphere
         // would not cull it), then the bounding sphere of every corner over the step. The face
         // cache is built only when some attacker path comes near both (cost O(corners + faces +
         // attackers) otherwise).
-        let meets_a_face_box =
-            self.some_face_box_meets_a_path(net, &attackers_before_m[..n_att], &positions_m[..n_att]);
+        let meets_a_face_box = self.some_face_box_meets_a_path(net, attackers_before_m, positions_m);
         let net_sphere = if meets_a_face_box {
             bounding_sphere(net.corners_before_m.iter().chain(net.corners_after_m))
         } else {
@@ -238,18 +238,14 @@ impl NetContactResolver {
             (0.5 * (p0 + p1)).distance(c) <= r + 0.5 * p0.distance(p1) + self.params.skin_m
         };
         let any_near = net_sphere.is_some_and(|sphere| {
-            attackers_before_m
-                .iter()
-                .zip(positions_m.iter())
-                .take(n_att)
-                .any(|(p0, p1)| near(sphere, *p0, *p1))
+            attackers_before_m.iter().zip(positions_m.iter()).any(|(p0, p1)| near(sphere, *p0, *p1))
         });
         if !any_near {
             self.count_a_step_without_contact();
             return summary;
         }
-        self.build_face_cache(net, &attackers_before_m[..n_att], &positions_m[..n_att]);
-        for (i, p0) in attackers_before_m.iter().enumerate().take(n_att) {
+        self.build_face_cache(net, attackers_before_m, positions_m);
+        for (i, p0) in attackers_before_m.iter().enumerate() {
             let hits_before = summary.contacts;
             self.resolve_one(net, net_sphere, i, *p0, positions_m, velocities_mps, events, &mut summary);
             let s = &mut self.steps_since_contact[i];
@@ -780,6 +776,74 @@ mod tests {
                 2.0 * p.normalize_or_zero() + attacker_moves[(step + i) % attacker_moves.len()]
             })?;
             prop_assert!(total > 0);
+        }
+    }
+
+    /// The resolver's full test alone, as `resolve` ran it before the clearance certificates.
+    fn resolve_without_clearance(
+        r: &mut NetContactResolver,
+        net: &NetStep<'_>,
+        before: &[Vec3],
+        pos: &mut [Vec3],
+        vel: &mut [Vec3],
+        events: &mut Vec<ContactEvent>,
+    ) -> ContactSummary {
+        let n = before.len().min(pos.len()).min(vel.len());
+        if r.steps_since_contact.len() != n {
+            r.steps_since_contact = vec![u32::MAX; n];
+        }
+        r.resolve_full(net, &before[..n], pos, vel, events)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// Claim (the clearance certificates are exact): along a deforming closed net with
+        /// attackers that come and go from its faces, `resolve` (certificates on) and the full
+        /// test alone give the same positions, velocities, events, summaries and contact
+        /// histories bit for bit, and the certificates do skip steps.
+        #[test]
+        fn clearance_certificates_change_nothing(
+            starts in prop::collection::vec((small_vec(1.0), 0.0..50.0f64), 1..7),
+            corner_moves in prop::collection::vec(prop::collection::vec(small_vec(0.1), 20), 30),
+            wobble in prop::collection::vec(small_vec(0.1), 30),
+            period in 40usize..80,
+        ) {
+            let (mut corners, faces) = sphere_net();
+            let mut pos: Vec<Vec3> =
+                starts.iter().map(|(d, r)| d.normalize_or_zero() * *r).collect();
+            let mut pos_full = pos.clone();
+            let (mut vel, mut vel_full) = (vec![Vec3::ZERO; pos.len()], vec![Vec3::ZERO; pos.len()]);
+            let corner_vel = vec![Vec3::ZERO; corners.len()];
+            let (mut with, mut without) = (NetContactResolver::default(), NetContactResolver::default());
+            let mut skipped = 0;
+            for step in 0..300 {
+                let after: Vec<Vec3> =
+                    corners.iter().zip(&corner_moves[step % corner_moves.len()]).map(|(c, d)| *c + *d).collect();
+                let net = NetStep { corners_before_m: &corners, corners_after_m: &after, corner_velocities_after_mps: &corner_vel, faces: &faces };
+                // Outward for half a period (onto the net), inward for the other half: 0.3 m a
+                // step, an attacker at 30 m/s, a face corner at up to 17 m/s.
+                let out = if (step / period) % 2 == 0 { 0.3 } else { -0.3 };
+                let before = pos.clone();
+                prop_assert_eq!(&before, &pos_full);
+                for (k, p) in pos.iter_mut().enumerate() {
+                    *p += out * p.normalize_or(Vec3::X) + wobble[(step + k) % wobble.len()];
+                }
+                pos_full.clone_from(&pos);
+                let (mut ev, mut ev_full) = (Vec::new(), Vec::new());
+                let held = with.clearance.is_held();
+                let s = with.resolve(&net, &before, &mut pos, &mut vel, &mut ev);
+                let s_full = resolve_without_clearance(&mut without, &net, &before, &mut pos_full, &mut vel_full, &mut ev_full);
+                skipped += usize::from(held && with.clearance.is_held());
+                prop_assert_eq!(s, s_full);
+                prop_assert_eq!(&ev, &ev_full);
+                prop_assert_eq!(pos.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>(),
+                    pos_full.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>());
+                prop_assert_eq!(vel.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>(),
+                    vel_full.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>());
+                prop_assert_eq!(with.contact_history(), without.contact_history());
+                corners = after;
+            }
+            prop_assert!(skipped > 0, "no step skipped");
         }
     }
 

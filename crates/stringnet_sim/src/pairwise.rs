@@ -68,7 +68,7 @@ mod tests {
         /// within the list's cut-off or not.
         #[test]
         fn closest_pair_through_the_list_equals_the_sweep(
-            start in prop::collection::vec((-80.0..80.0f64, -80.0..80.0f64, -30.0..30.0f64), 2..40),
+            start in prop::collection::vec((-40.0..40.0f64, -40.0..40.0f64, -15.0..15.0f64), 2..40),
             moves in prop::collection::vec(prop::collection::vec((-0.3..0.3f64, -0.3..0.3f64, -0.3..0.3f64), 40), 1..40),
         ) {
             let mut points: Vec<Vec3> = start.iter().map(|&(x, y, z)| Vec3::new(x, y, z)).collect();
