@@ -945,6 +945,7 @@ impl Mission {
                 evasion_seen |= matches!(&team.phase, Phase::Seeking(s) if s.recedes(&team.estimate));
             }
             evasion_seen |= matches!(&team.phase, Phase::Seeking(s) if s.evaded(*t_s));
+            evasion_seen |= single_team && matches!(&team.phase, Phase::Seeking(s) if s.evaded_near(*t_s));
             if let Some(transition) = phases::guard(team, &ctx) {
                 evasion_seen |= transition == Transition::ReSeek;
                 phases::apply(team, transition, &ctx, events);

@@ -21,6 +21,12 @@ pub const RECEDING_EVASION_S: f64 = 5.0;
 /// (a cluster the net is about to enclose is not out of reach).
 pub const EVASION_GAP_FACTOR: f64 = 2.0;
 
+/// The first team's nearer evidence (`docs/paper_map.md`, "Beaters"): while the defence has formed
+/// only its first team (the paper's whole-swarm team), a cluster that recedes from the seeking plane
+/// more than this many ρ_sn ahead of it for [`RECEDING_EVASION_S`] also evades. A swarm that flees
+/// the plane's bounding ball from the standoff stays just beyond ρ_sn, never 2 ρ_sn ahead.
+pub const FIRST_TEAM_EVASION_GAP_FACTOR: f64 = 1.0;
+
 /// Seeking state: the virtual body and this step's command.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Seeking {
@@ -34,6 +40,10 @@ pub struct Seeking {
     /// (`None`: it comes at it, or the net is near it).
     #[serde(default)]
     pub receding_since_s: Option<f64>,
+    /// Since when [s] the cluster has receded from the plane more than
+    /// [`FIRST_TEAM_EVASION_GAP_FACTOR`] ρ_sn ahead of it without a break.
+    #[serde(default)]
+    pub receding_near_since_s: Option<f64>,
 }
 
 impl Seeking {
@@ -44,6 +54,7 @@ impl Seeking {
             translation_cmd_mps2: Vec3::ZERO,
             angular_cmd_body_radps2: Vec3::ZERO,
             receding_since_s: None,
+            receding_near_since_s: None,
         }
     }
 
@@ -58,6 +69,7 @@ impl Seeking {
             translation_cmd_mps2: Vec3::ZERO,
             angular_cmd_body_radps2: Vec3::ZERO,
             receding_since_s: None,
+            receding_near_since_s: None,
         }
     }
 
@@ -72,6 +84,13 @@ impl Seeking {
     /// then keeps beaters, `docs/paper_map.md`, "Beaters").
     pub fn evaded(&self, t_s: f64) -> bool {
         self.receding_since_s.is_some_and(|t0| t_s - t0 >= RECEDING_EVASION_S)
+    }
+
+    /// Whether by `t_s` the cluster has receded from the plane, more than
+    /// [`FIRST_TEAM_EVASION_GAP_FACTOR`] ρ_sn ahead of it, for [`RECEDING_EVASION_S`] without a
+    /// break (evidence only for the defence's first team, see the constant).
+    pub fn evaded_near(&self, t_s: f64) -> bool {
+        self.receding_near_since_s.is_some_and(|t0| t_s - t0 >= RECEDING_EVASION_S)
     }
 
     /// Whether the cluster of estimate `estimate` moves away from the plane (along body z).
@@ -110,10 +129,13 @@ impl Seeking {
         // loop); one that comes at it is met as in the paper.
         let receding = self.recedes(est);
         let body = &mut self.body;
-        let out_of_reach =
-            body.body_z().dot(est.centre_m - body.position_m) > EVASION_GAP_FACTOR * ctx.geometry.rho_sn_m;
+        let gap_m = body.body_z().dot(est.centre_m - body.position_m);
+        let out_of_reach = gap_m > EVASION_GAP_FACTOR * ctx.geometry.rho_sn_m;
         self.receding_since_s =
             if receding && out_of_reach { self.receding_since_s.or(Some(ctx.t_s)) } else { None };
+        let beyond = gap_m > FIRST_TEAM_EVASION_GAP_FACTOR * ctx.geometry.rho_sn_m;
+        self.receding_near_since_s =
+            if receding && beyond { self.receding_near_since_s.or(Some(ctx.t_s)) } else { None };
         let gains = if receding { &d.seek_chase } else { &d.seek_translation };
         let trans = seek_translation_accel(body, target, est.velocity_mps, gains, cd);
         let rot = seek_attitude_accel(body, est.centre_m, &d.seek_attitude);
@@ -176,6 +198,7 @@ mod tests {
             translation_cmd_mps2: Vec3::ZERO,
             angular_cmd_body_radps2: Vec3::ZERO,
             receding_since_s: None,
+            receding_near_since_s: None,
         };
         let away = SwarmEstimate {
             centre_m: Vec3::new(0.0, 0.0, 300.0),
