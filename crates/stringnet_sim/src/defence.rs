@@ -11,7 +11,7 @@ use crate::phases::Phase;
 use crate::scenario::Scenario;
 use crate::team::Team;
 use crate::team_geometry::TeamDesign;
-use crate::tracking::{APPROACH_GAIN_PER_S, Reference, TRANSIT_SPEED_FRACTION};
+use crate::tracking::{APPROACH_GAIN_PER_S, Reference};
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::allocation::{
@@ -44,6 +44,11 @@ pub const BEATERS_PER_TEAM: usize = 5;
 /// Margin [m] by which the beaters put the centre of the defenders' bounding ball behind the rim
 /// of the cluster.
 pub const BEATER_MARGIN_M: f64 = 30.0;
+
+/// The beaters' speed cap, as a fraction of v̄_d (`docs/paper_map.md`, "Beaters"): the full speed,
+/// not the transit's 0.9 (`tracking::TRANSIT_SPEED_FRACTION`), since a beater must get past a swarm
+/// fleeing at v̄_a and gains only v̄_d − v̄_a on it at best.
+pub const BEATER_SPEED_FRACTION: f64 = 1.0;
 
 /// Radius [m] of the ring the beaters (and the picket) spread on across their axis.
 pub const RING_RADIUS_M: f64 = 15.0;
@@ -430,7 +435,7 @@ pub fn beater_point_m(
 }
 
 /// A beater's reference: its station, moving with the cluster at `cluster_velocity_mps` plus an
-/// approach [`APPROACH_GAIN_PER_S`] × (station − r), the sum capped at [`TRANSIT_SPEED_FRACTION`]
+/// approach [`APPROACH_GAIN_PER_S`] × (station − r), the sum capped at [`BEATER_SPEED_FRACTION`]
 /// of `max_speed_mps`.
 pub fn beater_reference(
     station_m: Vec3,
@@ -439,7 +444,7 @@ pub fn beater_reference(
     max_speed_mps: f64,
 ) -> Reference {
     let v = cluster_velocity_mps + APPROACH_GAIN_PER_S * (station_m - position_m);
-    let cap = TRANSIT_SPEED_FRACTION * max_speed_mps;
+    let cap = BEATER_SPEED_FRACTION * max_speed_mps;
     let velocity_mps = if v.length() > cap { v.normalize() * cap } else { v };
     Reference { position_m: station_m, velocity_mps, accel_mps2: Vec3::ZERO }
 }
@@ -667,7 +672,7 @@ mod tests {
     fn a_beaters_reference_closes_its_gap_at_a_capped_speed() {
         let (v_max, cluster_v) = (10.25, Vec3::new(-6.0, 0.0, 0.0));
         let far = beater_reference(Vec3::new(-500.0, 0.0, 0.0), Vec3::ZERO, cluster_v, v_max);
-        assert!((far.velocity_mps.length() - TRANSIT_SPEED_FRACTION * v_max).abs() < 1e-9);
+        assert!((far.velocity_mps.length() - BEATER_SPEED_FRACTION * v_max).abs() < 1e-9);
         assert!(far.velocity_mps.x < 0.0 && far.position_m == Vec3::new(-500.0, 0.0, 0.0));
         // On station it moves with the cluster.
         let on = beater_reference(Vec3::new(-5.0, 0.0, 0.0), Vec3::new(-5.0, 0.0, 0.0), cluster_v, v_max);

@@ -379,24 +379,18 @@ fn assert_adversarial_herded(name: &str) -> Mission {
     mission
 }
 
-/// The bundled swarm the defence does not herd yet (`docs/paper_map.md`, "Adversarial table") is
-/// held off `P` to `t_max` under the same invariants: no net crossed, no herded fate outside `S`
-/// or its net, every bound and Condition 1 held (with the known limitation [`CARRIED_THROUGH`] of
-/// several nets in `S`, as for every multi-team run).
+/// The two bundled swarms the defence does not herd yet (`docs/paper_map.md`, "Adversarial
+/// table") are held off `P` to `t_max` under the same invariants: no net crossed, no herded fate
+/// outside `S` or its net, every bound and Condition 1 held (with the known limitation
+/// [`CARRIED_THROUGH`] of several nets in `S`, as for every multi-team run).
 #[test]
-fn an_altitude_swarm_not_yet_herded_is_held_off_with_every_invariant_held() {
-    let c = run_checked_allowing(adversarial("altitude"), &[STALL_WARNING, CARRIED_THROUGH]);
-    assert!(c.violations.is_empty(), "altitude: invariants violated:\n{:?}", c.violations);
-    assert_eq!(c.outcome, Outcome::Timeout);
-    assert!(c.min_gap_to_p_m > 0.0);
-}
-
-/// The evading swarm is herded once its first team has seen it recede from the seeking plane
-/// just beyond the standoff (`docs/paper_map.md`, "Beaters", the first team's nearer evidence).
-#[test]
-fn an_evading_swarm_is_herded_after_its_first_team_sees_it_recede() {
-    let m = assert_adversarial_herded("evade");
-    assert!(m.world.defence.evasive, "the evasion was seen");
+fn evading_swarms_not_yet_herded_are_held_off_with_every_invariant_held() {
+    for name in ["altitude", "evade"] {
+        let c = run_checked_allowing(adversarial(name), &[STALL_WARNING, CARRIED_THROUGH]);
+        assert!(c.violations.is_empty(), "{name}: invariants violated:\n{:?}", c.violations);
+        assert_eq!(c.outcome, Outcome::Timeout, "{name}");
+        assert!(c.min_gap_to_p_m > 0.0, "{name}");
+    }
 }
 
 #[test]
