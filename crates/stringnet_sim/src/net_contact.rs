@@ -779,6 +779,11 @@ mod tests {
         }
     }
 
+    /// The bits of every coordinate.
+    fn bits(v: &[Vec3]) -> Vec<[u64; 3]> {
+        v.iter().map(|p| p.to_array().map(f64::to_bits)).collect()
+    }
+
     /// The resolver's full test alone, as `resolve` ran it before the clearance certificates.
     fn resolve_without_clearance(
         r: &mut NetContactResolver,
@@ -836,10 +841,8 @@ mod tests {
                 skipped += usize::from(held && with.clearance.is_held());
                 prop_assert_eq!(s, s_full);
                 prop_assert_eq!(&ev, &ev_full);
-                prop_assert_eq!(pos.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>(),
-                    pos_full.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>());
-                prop_assert_eq!(vel.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>(),
-                    vel_full.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>());
+                prop_assert_eq!(bits(&pos), bits(&pos_full));
+                prop_assert_eq!(bits(&vel), bits(&vel_full));
                 prop_assert_eq!(with.contact_history(), without.contact_history());
                 corners = after;
             }
