@@ -13,6 +13,7 @@
 #    them (a flag it rejects is skipped, and the table says so);
 #    PERF_SCENARIOS="default straight-to-goal" limits the list; PERF_NOTE="..." adds a line under
 #    the header (say, the machine's load while it ran).
+#    The trajectory file sizes of each scenario, CSV and Parquet (one run each).
 # 4. Callgrind instructions per agent-step (if valgrind is installed) of the profile_run example.
 # 5. "Before": the same whole-process timings, criterion medians and callgrind counts for the
 #    binaries in $BASE_TARGET (default target_base/, main built at the start of the work, with
@@ -135,6 +136,18 @@ PY
   [ $have_record = yes ] || echo "skipped --record summary|none: the binary rejects it" >&2
   [ $have_parquet = yes ] || echo "skipped --trajectory-format parquet: the binary rejects it" >&2
 }
+# Trajectory file sizes [MB] of each whole run, CSV and Parquet (deterministic: one run each).
+size_rows() { # binary
+  local b=$1 s csv pq
+  for s in "${scenarios[@]}"; do
+    "$b" run "$s" --quiet --out "$work/size_csv" >/dev/null
+    "$b" run "$s" --quiet --out "$work/size_pq" --trajectory-format parquet >/dev/null
+    csv=$(stat -c %s "$work/size_csv/trajectory.csv")
+    pq=$(stat -c %s "$work/size_pq/trajectory.parquet")
+    rm -rf "$work/size_csv" "$work/size_pq"
+    python3 -c "c=$csv; p=$pq; print(f'| $s | {c/1e6:.2f} MB | {p/1e6:.2f} MB | {c/p:.1f}x |')"
+  done
+}
 # Simulated time of each whole run (the outputs do not change it).
 declare -A sim_s
 for s in "${scenarios[@]}"; do
@@ -202,6 +215,10 @@ cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
   echo "| whole process | simulated | every output | --record summary | --record none | --trajectory-format parquet |"
   echo "|---|---|---|---|---|---|"
   whole_rows "$bin" "$profile_run"
+  echo
+  echo "| trajectory file | trajectory.csv | trajectory.parquet | CSV / Parquet |"
+  echo "|---|---|---|---|"
+  size_rows "$bin"
   echo
   echo "| callgrind | instructions | per agent-step |"
   echo "|---|---|---|"
