@@ -1237,8 +1237,6 @@ impl Mission {
         // Square roots, and subtracting ρ_P, are monotone in floating point: the extreme of the
         // squares, then one root, is the extreme of the roots bit for bit (NaNs skipped by
         // `f64::min`/`max` either way).
-        let largest =
-            |squares: &mut dyn Iterator<Item = f64>| squares.fold(f64::NEG_INFINITY, f64::max).sqrt();
         let closest_sq = self
             .world
             .attackers
@@ -1250,16 +1248,16 @@ impl Mission {
         }
         m.max_attacker_speed_mps = m
             .max_attacker_speed_mps
-            .max(largest(&mut self.world.attackers.iter().map(|a| a.velocity_mps.length_squared())));
+            .max(root_of_largest(self.world.attackers.iter().map(|a| a.velocity_mps.length_squared())));
         m.max_attacker_input_mps2 = m
             .max_attacker_input_mps2
-            .max(largest(&mut self.world.attacker_inputs_mps2.iter().map(|u| u.length_squared())));
+            .max(root_of_largest(self.world.attacker_inputs_mps2.iter().map(|u| u.length_squared())));
         m.max_defender_input_mps2 = m
             .max_defender_input_mps2
-            .max(largest(&mut self.world.defender_inputs_mps2.iter().map(|u| u.length_squared())));
+            .max(root_of_largest(self.world.defender_inputs_mps2.iter().map(|u| u.length_squared())));
         m.max_defender_speed_mps = m
             .max_defender_speed_mps
-            .max(largest(&mut self.world.defenders.iter().map(|a| a.velocity_mps.length_squared())));
+            .max(root_of_largest(self.world.defenders.iter().map(|a| a.velocity_mps.length_squared())));
         // The closest pair so far bounds the sweep.
         let positions = &mut self.scratch.defender_positions;
         positions.clear();
@@ -1282,6 +1280,12 @@ impl Mission {
 }
 
 /// A `warning` for `unresolved` net contacts of one step (none when 0), counted in `metrics`.
+/// `sqrt(max squares)`: the largest of their square roots, bit for bit (the root is monotone);
+/// NaN when there is none (or only NaNs), which `f64::max` then skips.
+fn root_of_largest(squares: impl Iterator<Item = f64>) -> f64 {
+    squares.fold(f64::NEG_INFINITY, f64::max).sqrt()
+}
+
 fn warn_unresolved(metrics: &mut Metrics, events: &mut Vec<Event>, t_s: f64, unresolved: usize) {
     if unresolved > 0 {
         metrics.warnings += 1;

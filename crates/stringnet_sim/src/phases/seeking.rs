@@ -83,14 +83,14 @@ impl Seeking {
     /// ρ_sn ahead of it, for [`RECEDING_EVASION_S`] without a break: it evades the net (the defence
     /// then keeps beaters, `docs/paper_map.md`, "Beaters").
     pub fn evaded(&self, t_s: f64) -> bool {
-        self.receding_since_s.is_some_and(|t0| t_s - t0 >= RECEDING_EVASION_S)
+        receded_long_enough(self.receding_since_s, t_s)
     }
 
     /// Whether by `t_s` the cluster has receded from the plane, more than
     /// [`FIRST_TEAM_EVASION_GAP_FACTOR`] ρ_sn ahead of it, for [`RECEDING_EVASION_S`] without a
     /// break (evidence only for the defence's first team, see the constant).
     pub fn evaded_near(&self, t_s: f64) -> bool {
-        self.receding_near_since_s.is_some_and(|t0| t_s - t0 >= RECEDING_EVASION_S)
+        receded_long_enough(self.receding_near_since_s, t_s)
     }
 
     /// Whether the cluster of estimate `estimate` moves away from the plane (along body z).
@@ -131,11 +131,10 @@ impl Seeking {
         let body = &mut self.body;
         let gap_m = body.body_z().dot(est.centre_m - body.position_m);
         let out_of_reach = gap_m > EVASION_GAP_FACTOR * ctx.geometry.rho_sn_m;
-        self.receding_since_s =
-            if receding && out_of_reach { self.receding_since_s.or(Some(ctx.t_s)) } else { None };
         let beyond = gap_m > FIRST_TEAM_EVASION_GAP_FACTOR * ctx.geometry.rho_sn_m;
+        self.receding_since_s = (receding && out_of_reach).then(|| self.receding_since_s.unwrap_or(ctx.t_s));
         self.receding_near_since_s =
-            if receding && beyond { self.receding_near_since_s.or(Some(ctx.t_s)) } else { None };
+            (receding && beyond).then(|| self.receding_near_since_s.unwrap_or(ctx.t_s));
         let gains = if receding { &d.seek_chase } else { &d.seek_translation };
         let trans = seek_translation_accel(body, target, est.velocity_mps, gains, cd);
         let rot = seek_attitude_accel(body, est.centre_m, &d.seek_attitude);
@@ -183,6 +182,11 @@ impl Seeking {
             world_from_body: self.body.world_from_body,
         }
     }
+}
+
+/// Whether a receding that began at `since_s` (if it did) has lasted [`RECEDING_EVASION_S`] by `t_s`.
+fn receded_long_enough(since_s: Option<f64>, t_s: f64) -> bool {
+    since_s.is_some_and(|t0| t_s - t0 >= RECEDING_EVASION_S)
 }
 
 #[cfg(test)]
