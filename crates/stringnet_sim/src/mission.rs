@@ -541,10 +541,13 @@ impl Mission {
                 self.world.defence.note_evasion();
             }
             let d = &self.world.defence;
+            // A team is orphaned when its cluster is gone before its net closed, or when its closed
+            // net holds nothing.
             let orphaned = self.world.teams.iter().any(|t| {
                 t.is_active()
-                    && !matches!(t.phase, Phase::Herding(_))
-                    && t.cluster.is_none_or(|c| d.cluster(c).is_none())
+                    && (t.herds_nothing()
+                        || !matches!(t.phase, Phase::Herding(_))
+                            && t.cluster.is_none_or(|c| d.cluster(c).is_none()))
             });
             let confirmed = self.world.defence.settle(cluster_events, self.world.t_s);
             let beaters_due = self.world.defence.beaters_due;
@@ -639,7 +642,7 @@ impl Mission {
             .zip(&self.geometries)
             .map(|(t, g)| {
                 t.is_active()
-                    && (matches!(t.phase, Phase::Herding(_))
+                    && (matches!(t.phase, Phase::Herding(_)) && !t.herds_nothing()
                         || match &t.phase {
                             // Enclosing its whole cluster as it was when enclosing began.
                             Phase::Enclosing(e) => {
@@ -697,6 +700,7 @@ impl Mission {
                 !committed[k]
                     && !kept[k]
                     && t.is_active()
+                    && !t.herds_nothing()
                     && defenders == order.defenders
                     && t.design == order.design
                     && t.cluster.is_none_or(|c| c == order.cluster)

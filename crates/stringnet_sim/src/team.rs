@@ -150,6 +150,13 @@ impl Team {
         !self.members.is_empty() && self.phase != Phase::Done
     }
 
+    /// Whether it herds a closed net that holds no attacker (a net closed on a cluster that had left
+    /// the sensing zone, its estimate coasting): its defenders are the defence's to re-allocate
+    /// (`docs/paper_map.md`, "Empty closed nets").
+    pub fn herds_nothing(&self) -> bool {
+        matches!(self.phase, Phase::Herding(_)) && self.enclosed.is_empty()
+    }
+
     /// Whether defender `j` is one of its members or reserves.
     pub fn has_defender(&self, j: usize) -> bool {
         self.members.contains(&j) || self.reserves.contains(&j)

@@ -496,3 +496,38 @@ fn same_seed_gives_byte_identical_outputs() {
     assert_eq!(a, b);
     assert!(a.trajectory_csv.lines().count() > 1000);
 }
+
+/// A closed net that holds no attacker (closed on a cluster that had left the sensing zone, its
+/// estimate coasting on) frees its defenders at the next re-plan: the team is disbanded and its
+/// defenders re-allocated, instead of herding the empty net to the end (`docs/paper_map.md`,
+/// "Empty closed nets"). The scenario is the battery episode where a team closed on nothing at
+/// 394.8 s and herded the empty net for 205 s.
+#[test]
+fn a_closed_net_that_holds_nothing_frees_its_defenders_at_the_next_replan() {
+    use stringnet_sim::defence::REPLAN_PERIOD_S;
+    let text = include_str!("data/empty-close.toml");
+    let mut mission =
+        Mission::new(Scenario::from_toml("empty-close", text).expect("valid")).expect("mission");
+    let dt_s = mission.scenario.config.time.dt_s;
+    let mut empty_since_s: Vec<Option<f64>> = Vec::new();
+    let (mut empty_closes, mut longest_empty_s) = (0, 0.0_f64);
+    mission.run(|m, _| {
+        empty_since_s.resize(m.world.teams.len(), None);
+        for (k, t) in m.world.teams.iter().enumerate() {
+            let empty = t.is_active() && matches!(t.phase, Phase::Herding(_)) && t.enclosed.is_empty();
+            match (empty, empty_since_s[k]) {
+                (true, None) => {
+                    empty_closes += 1;
+                    empty_since_s[k] = Some(m.world.t_s);
+                }
+                (true, Some(t0)) => longest_empty_s = longest_empty_s.max(m.world.t_s - t0),
+                (false, _) => empty_since_s[k] = None,
+            }
+        }
+    });
+    assert!(empty_closes >= 1, "the scenario no longer closes a net on nothing: it tests nothing");
+    assert!(
+        longest_empty_s <= REPLAN_PERIOD_S + dt_s,
+        "an empty closed net herded for {longest_empty_s:.2} s (at most one re-plan period)"
+    );
+}
