@@ -120,7 +120,8 @@ pub enum Event {
         /// The team.
         team: TeamId,
     },
-    /// The closed net would not hold every member of its cluster: the team seeks again.
+    /// The closed net would not hold every member of its cluster: the sphere morphs back to the
+    /// hemisphere and the team seeks again.
     ReSeek {
         /// Time [s].
         t_s: f64,
@@ -573,8 +574,9 @@ impl Mission {
     fn update_team_estimates(&mut self) {
         let dt_s = self.derived.dt.dt_s();
         let (w, s) = (&mut self.world, &mut self.scratch);
+        let mut union: Vec<usize> = Vec::new();
         for t in w.teams.iter_mut().filter(|t| t.is_active()) {
-            let members: &[usize] = if matches!(t.phase, Phase::Herding(_)) {
+            let mut members: &[usize] = if matches!(t.phase, Phase::Herding(_)) {
                 &t.enclosed
             } else {
                 match t.cluster.and_then(|c| w.defence.cluster(c)) {
@@ -582,6 +584,20 @@ impl Mission {
                     None => &[],
                 }
             };
+            // Enclosing: the attackers it committed to and still free count too (as in its close
+            // test), so that a split inside the net does not move the centre to one part.
+            if let Phase::Enclosing(e) = &t.phase {
+                let free = |i: usize| w.fates[i].fate == outcome::Fate::Free;
+                if e.committed.iter().any(|&i| free(i) && members.binary_search(&i).is_err()) {
+                    union.clear();
+                    union.extend(
+                        members.iter().copied().chain(e.committed.iter().copied().filter(|&i| free(i))),
+                    );
+                    union.sort_unstable();
+                    union.dedup();
+                    members = &union;
+                }
+            }
             match cluster_estimate(&s.sensed, members, &mut s.cluster_sensed) {
                 Some(e) => t.estimate = e,
                 None => t.estimate.centre_m += dt_s * t.estimate.velocity_mps,
@@ -636,6 +652,8 @@ impl Mission {
     ) -> Result<(), MissionError> {
         let t_s = self.world.t_s;
         let w = &self.world;
+        let free: Vec<bool> = w.fates.iter().map(|f| f.fate == outcome::Fate::Free).collect();
+        let sensed = &self.scratch.sensed;
         let committed: Vec<bool> = w
             .teams
             .iter()
@@ -644,12 +662,15 @@ impl Mission {
                 t.is_active()
                     && (matches!(t.phase, Phase::Herding(_)) && !t.herds_nothing()
                         || match &t.phase {
-                            // Enclosing its whole cluster as it was when enclosing began.
+                            // Enclosing with its whole net its cluster as it was when enclosing
+                            // began, or every part of it still inside the net's sphere.
                             Phase::Enclosing(e) => {
                                 t.members.len() == g.formations.n
-                                    && t.cluster
+                                    && (t
+                                        .cluster
                                         .and_then(|c| w.defence.cluster(c))
                                         .is_some_and(|c| c.members == e.committed)
+                                        || e.surrounds_committed(g.rho_sn_m, sensed, &free))
                             }
                             _ => false,
                         })
@@ -951,7 +972,7 @@ impl Mission {
             evasion_seen |= matches!(&team.phase, Phase::Seeking(s) if s.evaded(*t_s));
             evasion_seen |= single_team && matches!(&team.phase, Phase::Seeking(s) if s.evaded_near(*t_s));
             if let Some(transition) = phases::guard(team, &ctx) {
-                evasion_seen |= transition == Transition::ReSeek;
+                evasion_seen |= transition == Transition::Reopen;
                 phases::apply(team, transition, &ctx, events);
             }
             phases::steer(team, &ctx);

@@ -8,7 +8,7 @@ use stringnet_math::avoidance::DEFENDER_MIN_SEPARATION_M;
 use stringnet_math::geometry::{point_crosses_moving_triangle, point_inside_closed_net};
 use stringnet_sim::mission::{Event, Mission, Outcome};
 use stringnet_sim::outcome::{AttackerFate, Fate};
-use stringnet_sim::phases::Phase;
+use stringnet_sim::phases::{Phase, PhaseName};
 use stringnet_sim::recorder::Recorder;
 use stringnet_sim::scenario::{BUNDLED, Scenario, load_scenario};
 use stringnet_sim::world::NetState;
@@ -530,4 +530,51 @@ fn a_closed_net_that_holds_nothing_frees_its_defenders_at_the_next_replan() {
         longest_empty_s <= REPLAN_PERIOD_S + dt_s,
         "an empty closed net herded for {longest_empty_s:.2} s (at most one re-plan period)"
     );
+}
+
+/// A swarm that splits inside a closing net leaves the team its net while every part is still in
+/// the net's sphere (`docs/paper_map.md`, "A split inside the net"); when the close test then
+/// fails, the sphere morphs back to the hemisphere before the team seeks again, so Condition 1
+/// holds on the way back as on the way in ("Re-seeking"). The scenario is the battery episode
+/// where a sphere went straight back to the plane and stretched four edges past R̄_sb.
+#[test]
+fn a_failed_close_morphs_back_to_the_hemisphere_with_condition_1_held() {
+    let text = include_str!("data/reseek.toml");
+    let mut mission = Mission::new(Scenario::from_toml("reseek", text).expect("valid")).expect("mission");
+    let mut events = Vec::new();
+    mission.run(|_, r| events.extend(r.events.iter().cloned()));
+    let violations = events.iter().filter(|e| matches!(e, Event::EdgeViolation { .. })).count();
+    assert_eq!(violations, 0, "Condition 1 broken {violations} times");
+    let reseeks: Vec<(f64, _)> = events
+        .iter()
+        .filter_map(|e| match e {
+            Event::ReSeek { t_s, team } => Some((*t_s, *team)),
+            _ => None,
+        })
+        .collect();
+    assert!(!reseeks.is_empty(), "the scenario no longer fails a close test: it tests nothing");
+    for (t0, team) in reseeks {
+        let back = events.iter().find_map(|e| match e {
+            Event::PhaseChanged { t_s, team: k, from: PhaseName::Enclosing, to: PhaseName::Seeking }
+                if *k == team && *t_s >= t0 =>
+            {
+                Some(*t_s)
+            }
+            _ => None,
+        });
+        let back = back.expect("the team seeks again");
+        assert!(back - t0 >= 10.0, "seeking again {:.2} s after the failed close: no morph back", back - t0);
+    }
+}
+
+/// A `press` swarm that re-clusters into two parts while it pushes on the closing net stays in
+/// that net: the team is not re-allocated while every part is inside its sphere, and the swarm
+/// is herded (`docs/paper_map.md`, "A split inside the net"). Before, the split disbanded the team,
+/// dropped its net and the swarm breached at 94.7 s.
+#[test]
+fn a_swarm_that_splits_inside_the_closing_net_is_kept_and_herded() {
+    let text = include_str!("data/press-split.toml");
+    let c = run_checked_scenario(Scenario::from_toml("press-split", text).expect("valid"));
+    assert!(c.violations.is_empty(), "invariants violated:\n{:?}", c.violations);
+    assert_eq!(c.outcome, Outcome::Herded);
 }

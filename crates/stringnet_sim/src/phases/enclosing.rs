@@ -6,6 +6,7 @@
 
 use super::herding::Herding;
 use super::{PhaseContext, SlotScratch, Transition};
+use crate::perception::SensedAttacker;
 use crate::team::Team;
 use crate::tracking::Reference;
 use serde::{Deserialize, Serialize};
@@ -24,6 +25,11 @@ pub struct Enclosing {
     pub centre_velocity_mps: Vec3,
     /// When the morph to the sphere began [s], if it has.
     pub morph_start_s: Option<f64>,
+    /// When the close test failed [s], if it has: the slots morph back from the sphere to the
+    /// hemisphere (the morph reversed, so Condition 1 holds on the way as it does on the way in),
+    /// then the team seeks again (`docs/paper_map.md`, "Re-seeking").
+    #[serde(default)]
+    pub reopen_start_s: Option<f64>,
     /// The attackers (ids, ascending) of the team's cluster when enclosing began: the close test
     /// wants every one of them still free inside the net (`docs/paper_map.md`, "Closed-loop defence").
     #[serde(default)]
@@ -37,6 +43,9 @@ impl Enclosing {
     pub fn guard(&self, team: &Team, ctx: &PhaseContext<'_>) -> Option<Transition> {
         let b_close = ctx.geometry.closing_tolerance_m;
         let f = &ctx.geometry.formations;
+        if let Some(t1) = self.reopen_start_s {
+            return (ctx.t_s - t1 >= ctx.geometry.morph_duration_s).then_some(Transition::ReSeek);
+        }
         match self.morph_start_s {
             // Stalled before the morph (docs/paper_map.md, "Stalled phases"): the morph begins.
             None => (team.stall.stalled || self.all_within(team, ctx, b_close, &f.hemisphere_in_body))
@@ -46,7 +55,7 @@ impl Enclosing {
                 if !(morphed && self.all_within(team, ctx, b_close, &f.sphere_in_body)) {
                     return None;
                 }
-                Some(if holds_cluster(team, ctx) { Transition::ToHerding } else { Transition::ReSeek })
+                Some(if holds_cluster(team, ctx) { Transition::ToHerding } else { Transition::Reopen })
             }
         }
     }
@@ -91,11 +100,15 @@ impl Enclosing {
     ) {
         let f = &ctx.geometry.formations;
         let morph_s = ctx.geometry.morph_duration_s;
-        let (s, ds_dt) = match self.morph_start_s {
-            None => (0.5, 0.0),
-            Some(t0) => {
+        let (s, ds_dt) = match (self.morph_start_s, self.reopen_start_s) {
+            (None, _) => (0.5, 0.0),
+            (Some(t0), None) => {
                 let (x, dx) = smoothstep((ctx.t_s - t0) / morph_s);
                 (0.5 + 0.5 * x, 0.5 * dx / morph_s)
+            }
+            (Some(_), Some(t1)) => {
+                let (x, dx) = smoothstep((ctx.t_s - t1) / morph_s);
+                (1.0 - 0.5 * x, -0.5 * dx / morph_s)
             }
         };
         let (slots, behind) = (&mut scratch.slots_in_body, &mut scratch.slots_behind_in_body);
@@ -109,7 +122,7 @@ impl Enclosing {
         // d slot / d s by a backward difference (the map is smooth in s), only while the morph
         // moves the slots: before and after it the slots are still in the body.
         const DS: f64 = 1e-6;
-        let morphing = ds_dt > 0.0;
+        let morphing = ds_dt != 0.0;
         if morphing {
             behind.resize(f.n, Vec3::ZERO);
             f.write_slots_at_azimuth_scale(s - DS, behind);
@@ -125,9 +138,30 @@ impl Enclosing {
         }
     }
 
+    /// Whether the net still surrounds what it is closing on (`docs/paper_map.md`, "A split
+    /// inside the net"): some attacker it committed to is still free, and every one still free
+    /// (`free`, by attacker id) is sensed within the sphere of radius `rho_sn_m` around the
+    /// centre. A cluster pressing on the net may re-cluster into parts while every part is still
+    /// inside; the team then keeps its net instead of being re-allocated.
+    pub fn surrounds_committed(&self, rho_sn_m: f64, sensed: &[SensedAttacker], free: &[bool]) -> bool {
+        let is_free = |i: usize| free.get(i).copied().unwrap_or(false);
+        let inside = |i: usize| {
+            sensed
+                .iter()
+                .any(|s| s.id == i && s.position_m.distance_squared(self.centre_m) <= rho_sn_m * rho_sn_m)
+        };
+        self.committed.iter().any(|&i| is_free(i)) && self.committed.iter().all(|&i| !is_free(i) || inside(i))
+    }
+
     /// The same state with the morph started at `t_s`.
     pub fn with_morph_started(&self, t_s: f64) -> Enclosing {
         Enclosing { morph_start_s: Some(t_s), ..self.clone() }
+    }
+
+    /// The same state with the morph back to the hemisphere started at `t_s` (the close test
+    /// failed).
+    pub fn with_reopen_started(&self, t_s: f64) -> Enclosing {
+        Enclosing { reopen_start_s: Some(t_s), ..self.clone() }
     }
 
     /// The herding agent, starting at the enclosing centre with its clamped velocity, bound for
@@ -209,6 +243,37 @@ mod tests {
         let (c, clamped) = ratchet_centre(Vec3::ZERO, Vec3::new(1.0, 2.0, -3.0), z);
         assert_eq!(c, Vec3::new(1.0, 2.0, 0.0));
         assert!(clamped);
+    }
+
+    #[test]
+    fn a_net_surrounds_its_committed_attackers_while_every_free_one_is_sensed_in_its_sphere() {
+        let e = Enclosing {
+            world_from_body: Quat::IDENTITY,
+            centre_m: Vec3::ZERO,
+            centre_velocity_mps: Vec3::ZERO,
+            morph_start_s: Some(0.0),
+            reopen_start_s: None,
+            committed: vec![1, 3, 4],
+        };
+        let at = |id: usize, x: f64| SensedAttacker {
+            id,
+            position_m: Vec3::new(x, 0.0, 0.0),
+            velocity_mps: Vec3::ZERO,
+        };
+        let rho_sn = 70.0;
+        let free = [true; 5];
+        // Split in two parts, both inside: still surrounded (an attacker outside the set is no matter).
+        let sensed = [at(0, 500.0), at(1, -40.0), at(3, 35.0), at(4, 69.0)];
+        assert!(e.surrounds_committed(rho_sn, &sensed, &free));
+        // One part left the sphere, or is not sensed: not surrounded.
+        let out = [at(1, -40.0), at(3, 35.0), at(4, 71.0)];
+        assert!(!e.surrounds_committed(rho_sn, &out, &free));
+        assert!(!e.surrounds_committed(rho_sn, &sensed[..3], &free));
+        // Only the free ones count; with none of them free there is nothing to surround.
+        let mut some_held = free;
+        some_held[4] = false;
+        assert!(e.surrounds_committed(rho_sn, &out, &some_held));
+        assert!(!e.surrounds_committed(rho_sn, &sensed, &[true, false, true, false, false]));
     }
 
     #[test]

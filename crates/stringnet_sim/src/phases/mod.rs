@@ -104,8 +104,11 @@ pub enum Transition {
     StartMorph,
     /// The closed net attaches; the herding agent takes over.
     ToHerding,
-    /// The closed net would not hold every member of the cluster: the hemisphere becomes a plane
-    /// body again and seeks (`docs/paper_map.md`, "Closed-loop defence").
+    /// The closed net would not hold every member of the cluster: the sphere morphs back to the
+    /// hemisphere (`docs/paper_map.md`, "Re-seeking").
+    Reopen,
+    /// The sphere is back to the hemisphere: it becomes a plane body again and seeks
+    /// (`docs/paper_map.md`, "Closed-loop defence").
     ReSeek,
     /// After a defender's loss every member is at its new slot: the whole closed net attaches again.
     Remeshed,
@@ -224,8 +227,11 @@ pub fn apply(team: &mut Team, transition: Transition, ctx: &PhaseContext<'_>, ev
             events.push(Event::MorphStarted { t_s: t, team: team.id });
             Phase::Enclosing(e.with_morph_started(t))
         }
-        (Phase::Enclosing(e), Transition::ReSeek) => {
+        (Phase::Enclosing(e), Transition::Reopen) => {
             events.push(Event::ReSeek { t_s: t, team: team.id });
+            Phase::Enclosing(e.with_reopen_started(t))
+        }
+        (Phase::Enclosing(e), Transition::ReSeek) => {
             Phase::Seeking(Seeking::from_enclosing(e, ctx.geometry.rho_sn_m))
         }
         (Phase::Herding(_), Transition::Remeshed) => {

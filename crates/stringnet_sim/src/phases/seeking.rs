@@ -169,6 +169,7 @@ impl Seeking {
             centre_m,
             centre_velocity_mps: ratchet_velocity(est.velocity_mps, z, clamped),
             morph_start_s: None,
+            reopen_start_s: None,
             committed: ctx.cluster_sensed.iter().map(|s| s.id).collect(),
         }
     }
