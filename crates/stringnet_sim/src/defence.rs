@@ -9,7 +9,7 @@ use crate::outcome::{AttackerFate, Fate};
 use crate::perception::{SensedAttacker, SwarmEstimate, swarm_estimate};
 use crate::phases::Phase;
 use crate::scenario::Scenario;
-use crate::team::Team;
+use crate::team::{Team, TeamId};
 use crate::team_geometry::TeamDesign;
 use crate::tracking::{APPROACH_GAIN_PER_S, Reference};
 use serde::{Deserialize, Serialize};
@@ -125,6 +125,10 @@ pub struct DefenceState {
     /// evade, cleared by the re-allocation).
     #[serde(default)]
     pub beaters_due: bool,
+    /// The herding team that guards `P` and the cluster it guards against, if one does
+    /// (`docs/paper_map.md`, "Guarding").
+    #[serde(default)]
+    pub guarding: Option<(TeamId, ClusterId)>,
     /// Whether each attacker has ever been sensed, by attacker id (grown as ids are seen): the
     /// part of the swarm the defence knows of, also once it leaves the sensing zone.
     #[serde(default)]
@@ -459,6 +463,19 @@ fn ring_point_m(centre_m: Vec3, axis: Vec3, k: usize, n: usize) -> Vec3 {
     let e2 = axis.cross(e1);
     let theta = std::f64::consts::TAU * k as f64 / n as f64;
     centre_m + RING_RADIUS_M * (e1 * theta.cos() + e2 * theta.sin())
+}
+
+/// Margin [m] beyond its herding keep-out from `P` at which a guarding net holds
+/// (`docs/paper_map.md`, "Guarding").
+pub const GUARD_MARGIN_M: f64 = 20.0;
+
+/// Where a herding net guards `P` against a cluster at `threat_m` that no team or reserve can take
+/// (`docs/paper_map.md`, "Guarding"): on the cluster's line to `P`, `keep_out_m` +
+/// [`GUARD_MARGIN_M`] from `P`'s centre (`keep_out_m` the team's herding keep-out, so its whole net
+/// stays outside `P`).
+pub fn guard_point_m(threat_m: Vec3, protected_centre_m: Vec3, keep_out_m: f64) -> Vec3 {
+    let axis = (threat_m - protected_centre_m).normalize_or(Vec3::X);
+    protected_centre_m + (keep_out_m + GUARD_MARGIN_M) * axis
 }
 
 /// Where in `S` a team herds when several teams herd (`docs/paper_map.md`, "Closed-loop

@@ -11,7 +11,7 @@ use crate::attackers::{AttackerPolicy, AttackerView};
 use crate::defence::{
     AllocationRules, DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate,
     beater_point_m, beater_reference, cluster_estimate, cluster_params, escaped_while_enclosed,
-    held_attackers, herding_goal_apart_m, picket_point_m,
+    guard_point_m, held_attackers, herding_goal_apart_m, picket_point_m,
 };
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
@@ -111,6 +111,17 @@ pub enum Event {
         cluster: u32,
         /// Its defenders.
         defenders: Vec<usize>,
+    },
+    /// A herding team holds its net between `P` and a cluster that no team or reserve can take,
+    /// instead of herding on (`docs/paper_map.md`, "Guarding"); it herds on once the cluster is
+    /// taken or gone.
+    Guarding {
+        /// Time [s].
+        t_s: f64,
+        /// The guarding team.
+        team: TeamId,
+        /// The cluster it guards against.
+        cluster: u32,
     },
     /// A team was disbanded (its cluster split, merged or vanished, or it lost a defender before
     /// closing): its defenders go to the next allocation.
@@ -915,7 +926,16 @@ impl Mission {
             .collect();
         let single_team = teams.len() == 1;
         let mut evasion_seen = false;
-        for (team, geometry) in teams.iter_mut().zip(geometries.iter()) {
+        // A threat nobody else can take: a herding net guards P (docs/paper_map.md, "Guarding").
+        let guard = guarding_team(teams, geometries, defence, fates, derived.protected_centre_m);
+        let guarding = guard.zip(defence.picket).map(|((k, _), cluster)| (teams[k].id, cluster));
+        if guarding != defence.guarding {
+            if let Some((team, cluster)) = guarding {
+                events.push(Event::Guarding { t_s: *t_s, team, cluster: cluster.0 });
+            }
+            defence.guarding = guarding;
+        }
+        for (k, (team, geometry)) in teams.iter_mut().zip(geometries.iter()).enumerate() {
             if !team.is_active() {
                 continue;
             }
@@ -961,6 +981,7 @@ impl Mission {
                         &herding_goals,
                     )
                 },
+                guard_point_m: guard.filter(|(g, _)| *g == k).map(|(_, p)| p),
             };
             // Evidence that the swarm evades (`docs/paper_map.md`, "Beaters"): seeking stalls while
             // its cluster recedes, or the cluster recedes out of its reach, or a close test fails.
@@ -1302,6 +1323,40 @@ impl Mission {
             }
         }
     }
+}
+
+/// The herding team that guards `P` (`docs/paper_map.md`, "Guarding"), with its guard point: when
+/// a cluster is unserved (`DefenceState::picket`) and no defender is left to picket it (every one
+/// not lost is in a team), the herding team nearest its guard point among those whose net holds
+/// an attacker not yet herded (a team whose attackers are all in `S` stays there).
+fn guarding_team(
+    teams: &[Team],
+    geometries: &[TeamGeometry],
+    defence: &DefenceState,
+    fates: &[AttackerFate],
+    protected_centre_m: Vec3,
+) -> Option<(usize, Vec3)> {
+    let threat = defence.picket.and_then(|c| defence.cluster(c))?;
+    let spare = (0..defence.lost.len())
+        .any(|j| !defence.lost[j] && !teams.iter().any(|t| t.is_active() && t.has_defender(j)));
+    if spare {
+        return None;
+    }
+    teams
+        .iter()
+        .zip(geometries)
+        .enumerate()
+        .filter_map(|(k, (t, g))| match &t.phase {
+            Phase::Herding(h)
+                if t.is_active() && t.enclosed.iter().any(|&i| fates[i].fate == outcome::Fate::Free) =>
+            {
+                let point = guard_point_m(threat.centroid_m, protected_centre_m, g.herding_keep_out_m);
+                Some((k, point, h.position_m.distance(point)))
+            }
+            _ => None,
+        })
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .map(|(k, point, _)| (k, point))
 }
 
 /// A `warning` for `unresolved` net contacts of one step (none when 0), counted in `metrics`.

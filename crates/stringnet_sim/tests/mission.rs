@@ -578,3 +578,25 @@ fn a_swarm_that_splits_inside_the_closing_net_is_kept_and_herded() {
     assert!(c.violations.is_empty(), "invariants violated:\n{:?}", c.violations);
     assert_eq!(c.outcome, Outcome::Herded);
 }
+
+/// A cluster that no team or reserve can take is kept from `P` by a herding net, which holds
+/// between it and `P` instead of herding on (`docs/paper_map.md`, "Guarding"): the run ends
+/// without a breach, every invariant held. The scenario is the battery episode where two teams of
+/// 13 defenders closed on two groups of a swarm split in three and the third breached at 266.8 s.
+#[test]
+fn a_herding_net_guards_p_against_a_group_nobody_can_take() {
+    let text = include_str!("data/guard.toml");
+    let mut mission = Mission::new(Scenario::from_toml("guard", text).expect("valid")).expect("mission");
+    let mut guarding = Vec::new();
+    let outcome = mission.run(|_, r| {
+        guarding.extend(r.events.iter().filter(|e| matches!(e, Event::Guarding { .. })).cloned());
+    });
+    assert!(!guarding.is_empty(), "no team guarded: the scenario tests nothing");
+    assert_ne!(outcome, Outcome::Breached);
+    let c = run_checked_allowing(
+        Scenario::from_toml("guard", text).expect("valid"),
+        &[STALL_WARNING, CARRIED_THROUGH],
+    );
+    assert!(c.violations.is_empty(), "invariants violated:\n{:?}", c.violations);
+    assert!(c.min_gap_to_p_m > 0.0);
+}

@@ -59,7 +59,7 @@ impl Herding {
         let d = ctx.derived;
         let guide_m = herding_guide_point(
             self.position_m,
-            self.goal_m,
+            ctx.guard_point_m.unwrap_or(self.goal_m),
             d.protected_centre_m,
             ctx.geometry.herding_keep_out_m,
         );

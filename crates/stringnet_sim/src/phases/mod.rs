@@ -139,6 +139,9 @@ pub struct PhaseContext<'a> {
     /// Where in `S` the team would herd its cluster if it closed now (`S`'s centre for the one
     /// team; spread apart for several, `docs/paper_map.md`, "Closed-loop defence").
     pub herding_goal_m: Vec3,
+    /// Where the team guards `P` instead of herding on, if it does (a herding team, against a
+    /// cluster nobody else can take; `docs/paper_map.md`, "Guarding").
+    pub guard_point_m: Option<Vec3>,
 }
 
 /// The formation's centre as written in `trajectory.csv` (role `centre`).
