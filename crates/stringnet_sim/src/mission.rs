@@ -687,8 +687,22 @@ impl Mission {
                         })
             })
             .collect();
-        let held: Vec<ClusterId> =
-            w.teams.iter().zip(&committed).filter(|(_, c)| **c).filter_map(|(t, _)| t.cluster).collect();
+        // Held: the committed teams' clusters, and a part of a split inside a committed net (every
+        // member one its team committed to).
+        let inside_committed = |c: &TrackedCluster| {
+            w.teams.iter().zip(&committed).any(|(t, &k)| {
+                k && matches!(&t.phase, Phase::Enclosing(e)
+                    if c.members.iter().all(|i| e.committed.binary_search(i).is_ok()))
+            })
+        };
+        let held: Vec<ClusterId> = w
+            .teams
+            .iter()
+            .zip(&committed)
+            .filter(|(_, c)| **c)
+            .filter_map(|(t, _)| t.cluster)
+            .chain(w.defence.clusters.iter().filter(|c| inside_committed(c)).map(|c| c.id))
+            .collect();
         let free_clusters: Vec<TrackedCluster> =
             w.defence.clusters.iter().filter(|c| !held.contains(&c.id)).cloned().collect();
         let mut in_committed = vec![false; w.defenders.len()];
@@ -1337,9 +1351,14 @@ fn guarding_team(
     protected_centre_m: Vec3,
 ) -> Option<(usize, Vec3)> {
     let threat = defence.picket.and_then(|c| defence.cluster(c))?;
-    let spare = (0..defence.lost.len())
-        .any(|j| !defence.lost[j] && !teams.iter().any(|t| t.is_active() && t.has_defender(j)));
-    if spare {
+    let mut in_team = defence.lost.clone();
+    for t in teams.iter().filter(|t| t.is_active()) {
+        for &j in t.members.iter().chain(&t.reserves) {
+            in_team[j] = true;
+        }
+    }
+    if in_team.contains(&false) {
+        // A defender is left to picket it.
         return None;
     }
     teams

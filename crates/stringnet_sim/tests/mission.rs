@@ -593,6 +593,7 @@ fn a_herding_net_guards_p_against_a_group_nobody_can_take() {
     });
     assert!(!guarding.is_empty(), "no team guarded: the scenario tests nothing");
     assert_ne!(outcome, Outcome::Breached);
+    // A seeking team stalls on its way (a documented fallback), not the guard.
     let c = run_checked_allowing(
         Scenario::from_toml("guard", text).expect("valid"),
         &[STALL_WARNING, CARRIED_THROUGH],

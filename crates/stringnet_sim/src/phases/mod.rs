@@ -173,9 +173,11 @@ pub fn watch_progress(team: &mut Team, ctx: &PhaseContext<'_>) -> Option<Event> 
         Phase::Gathering(g) => g.progress_m(team, ctx)?,
         Phase::Seeking(s) => s.progress_m(ctx),
         Phase::Enclosing(e) => e.progress_m(team, ctx),
-        // A team at its goal in S holds it (waiting for the other teams): not a stall.
+        // A team at its goal in S holds it (waiting for the other teams), and a team that guards
+        // holds its guard point: not a stall.
         Phase::Herding(h)
-            if h.position_m.distance(h.goal_m) <= ctx.scenario.config.stringnet.tracking_error_m =>
+            if ctx.guard_point_m.is_some()
+                || h.position_m.distance(h.goal_m) <= ctx.scenario.config.stringnet.tracking_error_m =>
         {
             return None;
         }
