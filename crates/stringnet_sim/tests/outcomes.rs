@@ -1,5 +1,6 @@
 //! One deterministic run per outcome (`herded`, `breached`, `timeout`, `non_finite`) and per event
-//! kind (phase change, net attached, contact, Condition 1 violation, stalled-phase warning), and a
+//! kind (phase change, net attached, contact, Condition 1 violation, stalled-phase warning; the
+//! closed loop's team formed, team disbanded, re-planned and morph started), and a
 //! checkpoint resumed bit for bit, also within the attackers' decision period (`docs/paper_map.md`, "Outcomes and fates", "Checkpoints").
 
 use stringnet_math::Vec3;
@@ -181,6 +182,42 @@ fn the_leader_follower_swarm_holds_its_commands_between_decisions() {
             decided.push(inputs);
         } else {
             assert_eq!(Some(&inputs), decided.last(), "step {step}: held");
+        }
+    }
+}
+
+/// The closed loop's event kinds each come out of a run: the scripted red team's groups make
+/// clusters that teams are formed for, disbanded and re-planned against (`team_formed`,
+/// `team_disbanded`, `replanned` with its reason), and every closing net starts its morph
+/// (`morph_started`) before it attaches closed. (`re_seek`, `guarding` and `defender_lost` come
+/// from their own runs in `tests/mission.rs`.)
+#[test]
+fn the_closed_loops_event_kinds_are_produced() {
+    let path = format!("{}/../../scenarios/adversarial/scripted.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut mission = Mission::new(load_scenario(&path).expect("scenario")).expect("mission");
+    let (outcome, events) = events_of(&mut mission);
+    assert_eq!(outcome, Outcome::Herded);
+    let teams = mission.world.teams.len();
+    let formed: Vec<_> = events
+        .iter()
+        .filter_map(|e| match e {
+            Event::TeamFormed { team, .. } => Some(team.0),
+            _ => None,
+        })
+        .collect();
+    assert!(formed.len() >= 2 && formed.iter().all(|&k| k < teams), "teams formed: {formed:?}");
+    assert!(events.iter().any(|e| matches!(e, Event::TeamDisbanded { team, .. } if team.0 < teams)));
+    assert!(events.iter().any(
+        |e| matches!(e, Event::Replanned { reason, .. } if reason == "off_course" || reason == "fell_behind")
+    ));
+    // Every closed net of a team started its morph first.
+    for e in &events {
+        if let Event::NetAttached { t_s, team, state: NetState::Closed, .. } = e {
+            let morph = events.iter().find_map(|m| match m {
+                Event::MorphStarted { t_s: t0, team: k } if k == team => Some(*t0),
+                _ => None,
+            });
+            assert!(morph.is_some_and(|t0| t0 < *t_s), "team {team:?} closed at {t_s} s without a morph");
         }
     }
 }
