@@ -6,7 +6,7 @@
 //! this module keeps their state between re-plans and turns their answers into team orders.
 
 use crate::outcome::{AttackerFate, Fate};
-use crate::perception::{SensedAttacker, SwarmEstimate, swarm_estimate};
+use crate::perception::SensedAttacker;
 use crate::phases::Phase;
 use crate::scenario::Scenario;
 use crate::team::{Team, TeamId};
@@ -253,17 +253,40 @@ pub fn cluster_params(scenario: &Scenario) -> Result<ClusterParams, ParamError> 
     ClusterParams::new(rho_ac, rho_ac)
 }
 
-/// The estimate of the attackers `members` (ascending ids) from what was sensed; `None` when none
-/// of them is sensed. The sum runs in the sensed order, so for the whole swarm it is
-/// [`swarm_estimate`] to the bit.
-pub fn cluster_estimate(
+/// The attackers a team is after, as two ascending id lists: the ones its closed net holds once it
+/// herds, else its cluster's members; and, while it encloses, the ones it committed to when
+/// enclosing began (`docs/paper_map.md`, "A split inside the net").
+pub fn team_targets<'a>(team: &'a Team, defence: &'a DefenceState) -> (&'a [usize], &'a [usize]) {
+    let members: &[usize] = match &team.phase {
+        Phase::Herding(_) => &team.enclosed,
+        _ => team.cluster.and_then(|c| defence.cluster(c)).map_or(&[], |c| &c.members),
+    };
+    let committed: &[usize] = match &team.phase {
+        Phase::Enclosing(e) => &e.committed,
+        _ => &[],
+    };
+    (members, committed)
+}
+
+/// What was sensed of a team's targets ([`team_targets`]) into `out` (cleared first), in the sensed
+/// order: every member, and every committed attacker still free (as the close test reads them).
+/// Its [`crate::perception::swarm_estimate`] is the team's estimate; for the whole swarm it is the swarm's to the bit.
+pub fn team_sensed(
     sensed: &[SensedAttacker],
-    members: &[usize],
-    scratch: &mut Vec<SensedAttacker>,
-) -> Option<SwarmEstimate> {
-    scratch.clear();
-    scratch.extend(sensed.iter().filter(|s| members.binary_search(&s.id).is_ok()).copied());
-    swarm_estimate(scratch)
+    (members, committed): (&[usize], &[usize]),
+    fates: &[AttackerFate],
+    out: &mut Vec<SensedAttacker>,
+) {
+    out.clear();
+    out.extend(
+        sensed
+            .iter()
+            .filter(|s| {
+                members.binary_search(&s.id).is_ok()
+                    || (committed.binary_search(&s.id).is_ok() && fates[s.id].fate == Fate::Free)
+            })
+            .copied(),
+    );
 }
 
 /// One team the allocation asks for.

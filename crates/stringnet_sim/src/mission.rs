@@ -10,8 +10,8 @@ use crate::agent::AgentState;
 use crate::attackers::{AttackerPolicy, AttackerView};
 use crate::defence::{
     AllocationRules, DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate,
-    beater_point_m, beater_reference, cluster_estimate, cluster_params, escaped_while_enclosed,
-    guard_point_m, held_attackers, herding_goal_apart_m, picket_point_m,
+    beater_point_m, beater_reference, cluster_params, escaped_while_enclosed, guard_point_m, held_attackers,
+    herding_goal_apart_m, picket_point_m, team_sensed, team_targets,
 };
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
@@ -585,31 +585,11 @@ impl Mission {
     fn update_team_estimates(&mut self) {
         let dt_s = self.derived.dt.dt_s();
         let (w, s) = (&mut self.world, &mut self.scratch);
-        let mut union: Vec<usize> = Vec::new();
         for t in w.teams.iter_mut().filter(|t| t.is_active()) {
-            let mut members: &[usize] = if matches!(t.phase, Phase::Herding(_)) {
-                &t.enclosed
-            } else {
-                match t.cluster.and_then(|c| w.defence.cluster(c)) {
-                    Some(c) => &c.members,
-                    None => &[],
-                }
-            };
             // Enclosing: the attackers it committed to and still free count too (as in its close
             // test), so that a split inside the net does not move the centre to one part.
-            if let Phase::Enclosing(e) = &t.phase {
-                let free = |i: usize| w.fates[i].fate == outcome::Fate::Free;
-                if e.committed.iter().any(|&i| free(i) && members.binary_search(&i).is_err()) {
-                    union.clear();
-                    union.extend(
-                        members.iter().copied().chain(e.committed.iter().copied().filter(|&i| free(i))),
-                    );
-                    union.sort_unstable();
-                    union.dedup();
-                    members = &union;
-                }
-            }
-            match cluster_estimate(&s.sensed, members, &mut s.cluster_sensed) {
+            team_sensed(&s.sensed, team_targets(t, &w.defence), &w.fates, &mut s.cluster_sensed);
+            match swarm_estimate(&s.cluster_sensed) {
                 Some(e) => t.estimate = e,
                 None => t.estimate.centre_m += dt_s * t.estimate.velocity_mps,
             }
@@ -663,7 +643,6 @@ impl Mission {
     ) -> Result<(), MissionError> {
         let t_s = self.world.t_s;
         let w = &self.world;
-        let free: Vec<bool> = w.fates.iter().map(|f| f.fate == outcome::Fate::Free).collect();
         let sensed = &self.scratch.sensed;
         let committed: Vec<bool> = w
             .teams
@@ -681,7 +660,7 @@ impl Mission {
                                         .cluster
                                         .and_then(|c| w.defence.cluster(c))
                                         .is_some_and(|c| c.members == e.committed)
-                                        || e.surrounds_committed(g.rho_sn_m, sensed, &free))
+                                        || e.surrounds_committed(g.rho_sn_m, sensed, &w.fates))
                             }
                             _ => false,
                         })
@@ -953,27 +932,7 @@ impl Mission {
             if !team.is_active() {
                 continue;
             }
-            let members: &[usize] = if matches!(team.phase, Phase::Herding(_)) {
-                &team.enclosed
-            } else {
-                team.cluster.and_then(|c| defence.cluster(c)).map_or(&[], |c| &c.members)
-            };
-            let committed: &[usize] = match &team.phase {
-                Phase::Enclosing(e) => &e.committed,
-                _ => &[],
-            };
-            scratch.cluster_sensed.clear();
-            scratch.cluster_sensed.extend(
-                scratch
-                    .sensed
-                    .iter()
-                    .filter(|s| {
-                        members.binary_search(&s.id).is_ok()
-                            || (committed.binary_search(&s.id).is_ok()
-                                && fates[s.id].fate == outcome::Fate::Free)
-                    })
-                    .copied(),
-            );
+            team_sensed(&scratch.sensed, team_targets(team, defence), fates, &mut scratch.cluster_sensed);
             let ctx = PhaseContext {
                 scenario,
                 derived,

@@ -6,6 +6,7 @@
 
 use super::herding::Herding;
 use super::{PhaseContext, SlotScratch, Transition};
+use crate::outcome::{AttackerFate, Fate};
 use crate::perception::SensedAttacker;
 use crate::team::Team;
 use crate::tracking::Reference;
@@ -140,11 +141,16 @@ impl Enclosing {
 
     /// Whether the net still surrounds what it is closing on (`docs/paper_map.md`, "A split
     /// inside the net"): some attacker it committed to is still free, and every one still free
-    /// (`free`, by attacker id) is sensed within the sphere of radius `rho_sn_m` around the
+    /// (by `fates`) is sensed within the sphere of radius `rho_sn_m` around the
     /// centre. A cluster pressing on the net may re-cluster into parts while every part is still
     /// inside; the team then keeps its net instead of being re-allocated.
-    pub fn surrounds_committed(&self, rho_sn_m: f64, sensed: &[SensedAttacker], free: &[bool]) -> bool {
-        let is_free = |i: usize| free.get(i).copied().unwrap_or(false);
+    pub fn surrounds_committed(
+        &self,
+        rho_sn_m: f64,
+        sensed: &[SensedAttacker],
+        fates: &[AttackerFate],
+    ) -> bool {
+        let is_free = |i: usize| fates.get(i).is_some_and(|f| f.fate == Fate::Free);
         let inside = |i: usize| {
             sensed
                 .iter()
@@ -261,7 +267,17 @@ mod tests {
             velocity_mps: Vec3::ZERO,
         };
         let rho_sn = 70.0;
-        let free = [true; 5];
+        let fates_of = |free: [bool; 5]| -> Vec<AttackerFate> {
+            (0..5)
+                .map(|id| AttackerFate {
+                    id,
+                    fate: if free[id] { Fate::Free } else { Fate::Herded },
+                    t_s: None,
+                    team: None,
+                })
+                .collect()
+        };
+        let free = fates_of([true; 5]);
         // Split in two parts, both inside: still surrounded (an attacker outside the set is no matter).
         let sensed = [at(0, 500.0), at(1, -40.0), at(3, 35.0), at(4, 69.0)];
         assert!(e.surrounds_committed(rho_sn, &sensed, &free));
@@ -270,10 +286,9 @@ mod tests {
         assert!(!e.surrounds_committed(rho_sn, &out, &free));
         assert!(!e.surrounds_committed(rho_sn, &sensed[..3], &free));
         // Only the free ones count; with none of them free there is nothing to surround.
-        let mut some_held = free;
-        some_held[4] = false;
+        let some_held = fates_of([true, true, true, true, false]);
         assert!(e.surrounds_committed(rho_sn, &out, &some_held));
-        assert!(!e.surrounds_committed(rho_sn, &sensed, &[true, false, true, false, false]));
+        assert!(!e.surrounds_committed(rho_sn, &sensed, &fates_of([true, false, true, false, false])));
     }
 
     #[test]
