@@ -253,6 +253,19 @@ pub fn cluster_params(scenario: &Scenario) -> Result<ClusterParams, ParamError> 
     ClusterParams::new(rho_ac, rho_ac)
 }
 
+/// Whether `team` goes on through a re-allocation as it is (`docs/paper_map.md`, "Incumbent
+/// teams"): it is active and its net has not closed, and its cluster is still tracked with a radius
+/// its net is designed for. Re-forming such a team would only throw
+/// away its gathering or seeking.
+pub fn incumbent(team: &Team, defence: &DefenceState) -> bool {
+    team.is_active()
+        && !matches!(team.phase, Phase::Herding(_))
+        && team
+            .cluster
+            .and_then(|c| defence.cluster(c))
+            .is_some_and(|c| c.radius_m <= team.design.swarm_radius_m)
+}
+
 /// The attackers a team is after, as two ascending id lists: the ones its closed net holds once it
 /// herds, else its cluster's members; and, while it encloses, the ones it committed to when
 /// enclosing began (`docs/paper_map.md`, "A split inside the net").

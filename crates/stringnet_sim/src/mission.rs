@@ -11,7 +11,7 @@ use crate::attackers::{AttackerPolicy, AttackerView};
 use crate::defence::{
     AllocationRules, DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate,
     beater_point_m, beater_reference, cluster_params, escaped_while_enclosed, guard_point_m, held_attackers,
-    herding_goal_apart_m, picket_point_m, team_sensed, team_targets,
+    herding_goal_apart_m, incumbent, picket_point_m, team_sensed, team_targets,
 };
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
@@ -570,7 +570,7 @@ impl Mission {
                 };
                 self.world.defence.unsettled_since_s = None;
                 self.world.defence.beaters_due = false;
-                self.reallocate(&changes, &excluded, events)?;
+                self.reallocate(&changes, &excluded, beaters_due || lost_before_closing, events)?;
             }
             self.update_team_estimates();
             self.closed_loop_checks(events);
@@ -632,13 +632,17 @@ impl Mission {
     }
 
     /// Re-allocates every defender that is not in a committed team (one herding, or enclosing a
-    /// cluster that still exists with its whole net) over the clusters that no committed team
-    /// holds; a team whose defenders and design the allocation keeps goes on, the others are
-    /// disbanded and new teams formed.
+    /// cluster that still exists with its whole net) or an incumbent one (its cluster survives,
+    /// [`incumbent`]; not when `reform_all`: on the first evidence of evasion, or a defender
+    /// lost before its net closed) over the clusters that
+    /// no such team holds — all but the committed teams when keeping the incumbents would leave a
+    /// cluster without a team; a team whose defenders and design the allocation keeps goes on, the
+    /// others are disbanded and new teams formed.
     fn reallocate(
         &mut self,
         cluster_events: &[ClusterEvent],
         excluded: &[bool],
+        reform_all: bool,
         events: &mut Vec<Event>,
     ) -> Result<(), MissionError> {
         let t_s = self.world.t_s;
@@ -666,63 +670,36 @@ impl Mission {
                         })
             })
             .collect();
-        // Held: the committed teams' clusters, and a part of a split inside a committed net (every
-        // member one its team committed to).
-        let inside_committed = |c: &TrackedCluster| {
-            w.teams.iter().zip(&committed).any(|(t, &k)| {
-                k && matches!(&t.phase, Phase::Enclosing(e)
-                    if c.members.iter().all(|i| e.committed.binary_search(i).is_ok()))
-            })
-        };
-        let held: Vec<ClusterId> = w
+        // Incumbent teams go on (docs/paper_map.md, "Incumbent teams") unless that leaves a cluster
+        // without a team: then every team that has not committed is re-allocated.
+        let incumbents: Vec<bool> = w
             .teams
             .iter()
             .zip(&committed)
-            .filter(|(_, c)| **c)
-            .filter_map(|(t, _)| t.cluster)
-            .chain(w.defence.clusters.iter().filter(|c| inside_committed(c)).map(|c| c.id))
+            .map(|(t, &c)| !reform_all && !c && incumbent(t, &w.defence))
             .collect();
-        let free_clusters: Vec<TrackedCluster> =
-            w.defence.clusters.iter().filter(|c| !held.contains(&c.id)).cloned().collect();
-        let mut in_committed = vec![false; w.defenders.len()];
-        for t in w.teams.iter().zip(&committed).filter(|(_, c)| **c).map(|(t, _)| t) {
-            for &j in t.members.iter().chain(&t.reserves) {
-                in_committed[j] = true;
-            }
+        let mut keep: Vec<bool> = committed.iter().zip(&incumbents).map(|(&c, &i)| c || i).collect();
+        let mut orders = self.orders_around(&keep, &committed, cluster_events, excluded)?;
+        if !orders.unserved.is_empty() && incumbents.contains(&true) {
+            keep.clone_from(&committed);
+            orders = self.orders_around(&keep, &committed, cluster_events, excluded)?;
         }
-        let available: Vec<AvailableDefender> = (0..w.defenders.len())
-            .filter(|&j| !w.defence.lost[j] && !in_committed[j])
-            .map(|j| AvailableDefender { id: j, position_m: w.defenders[j].position_m })
+        // The incumbents' defenders stay on their clusters for the next allocation's carry-over.
+        let going_on: Vec<(usize, ClusterId)> = (0..self.world.teams.len())
+            .filter(|&k| keep[k] && !committed[k])
+            .filter_map(|k| self.world.teams[k].cluster.map(|c| (k, c)))
+            .flat_map(|(k, c)| {
+                let t = &self.world.teams[k];
+                t.members.iter().chain(&t.reserves).map(move |&j| (j, c))
+            })
             .collect();
-        // A part of the swarm out of sight will need a team when it comes back: the spare
-        // defenders are not all given to the clusters in sight (`docs/paper_map.md`, "Closed-loop
-        // defence", "Part of the swarm out of sight").
-        let out_of_sight = w.defence.part_out_of_sight(excluded);
-        let orders = if free_clusters.is_empty() {
-            Orders { reserves: available.iter().map(|d| d.id).collect(), ..Orders::default() }
-        } else {
-            allocate(
-                &self.scenario,
-                &free_clusters,
-                &available,
-                &w.defence.allocation,
-                cluster_events,
-                self.derived.protected_centre_m,
-                self.derived.planning_limits.max_accel_mps2(),
-                AllocationRules {
-                    whole_swarm: held.is_empty() && !out_of_sight,
-                    beaters_per_team: w.defence.beaters_per_team(),
-                    keep_spares: out_of_sight,
-                },
-            )?
-        };
         let mut kept = vec![false; self.world.teams.len()];
         let mut to_form: Vec<TeamOrder> = Vec::new();
         for order in &orders.teams {
             let same = self.world.teams.iter().enumerate().position(|(k, t)| {
                 let mut defenders: Vec<usize> = t.members.iter().chain(&t.reserves).copied().collect();
                 defenders.sort_unstable();
-                !committed[k]
+                !keep[k]
                     && !kept[k]
                     && t.is_active()
                     && !t.herds_nothing()
@@ -740,7 +717,7 @@ impl Mission {
         }
         for k in 0..self.world.teams.len() {
             let t = &mut self.world.teams[k];
-            if t.is_active() && !committed[k] && !kept[k] {
+            if t.is_active() && !keep[k] && !kept[k] {
                 t.detach_net(t_s, events);
                 t.last_centre = Some(phases::centre(t));
                 t.members.clear();
@@ -755,11 +732,78 @@ impl Mission {
             self.form_team(order, events)?;
         }
         let d = &mut self.world.defence;
-        d.allocation =
-            orders.teams.iter().flat_map(|o| o.defenders.iter().map(|&j| (j, o.cluster))).collect();
+        d.allocation = orders
+            .teams
+            .iter()
+            .flat_map(|o| o.defenders.iter().map(|&j| (j, o.cluster)))
+            .chain(going_on)
+            .collect();
         d.allocation.sort_unstable();
         d.picket = orders.unserved.first().copied();
         Ok(())
+    }
+
+    /// The allocation of every defender outside the teams `keep` marks over the clusters those
+    /// teams do not hold (their own, and a part of a split inside a `committed` enclosing net: every
+    /// member one its team committed to).
+    fn orders_around(
+        &self,
+        keep: &[bool],
+        committed: &[bool],
+        cluster_events: &[ClusterEvent],
+        excluded: &[bool],
+    ) -> Result<Orders, MissionError> {
+        let w = &self.world;
+        // Held: the kept teams' clusters, and a part of a split inside a committed net (every
+        // member one its team committed to).
+        let inside_committed = |c: &TrackedCluster| {
+            w.teams.iter().zip(committed).any(|(t, &k)| {
+                k && matches!(&t.phase, Phase::Enclosing(e)
+                    if c.members.iter().all(|i| e.committed.binary_search(i).is_ok()))
+            })
+        };
+        let held: Vec<ClusterId> = w
+            .teams
+            .iter()
+            .zip(keep)
+            .filter(|(_, c)| **c)
+            .filter_map(|(t, _)| t.cluster)
+            .chain(w.defence.clusters.iter().filter(|c| inside_committed(c)).map(|c| c.id))
+            .collect();
+        let free_clusters: Vec<TrackedCluster> =
+            w.defence.clusters.iter().filter(|c| !held.contains(&c.id)).cloned().collect();
+        let mut in_kept = vec![false; w.defenders.len()];
+        for t in w.teams.iter().zip(keep).filter(|(_, c)| **c).map(|(t, _)| t) {
+            for &j in t.members.iter().chain(&t.reserves) {
+                in_kept[j] = true;
+            }
+        }
+        let available: Vec<AvailableDefender> = (0..w.defenders.len())
+            .filter(|&j| !w.defence.lost[j] && !in_kept[j])
+            .map(|j| AvailableDefender { id: j, position_m: w.defenders[j].position_m })
+            .collect();
+        // A part of the swarm out of sight will need a team when it comes back: the spare
+        // defenders are not all given to the clusters in sight (`docs/paper_map.md`, "Closed-loop
+        // defence", "Part of the swarm out of sight").
+        let out_of_sight = w.defence.part_out_of_sight(excluded);
+        Ok(if free_clusters.is_empty() {
+            Orders { reserves: available.iter().map(|d| d.id).collect(), ..Orders::default() }
+        } else {
+            allocate(
+                &self.scenario,
+                &free_clusters,
+                &available,
+                &w.defence.allocation,
+                cluster_events,
+                self.derived.protected_centre_m,
+                self.derived.planning_limits.max_accel_mps2(),
+                AllocationRules {
+                    whole_swarm: held.is_empty() && !out_of_sight,
+                    beaters_per_team: w.defence.beaters_per_team(),
+                    keep_spares: out_of_sight,
+                },
+            )?
+        })
     }
 
     /// The geometry of a team designed as `design` (from the teams' geometries when one matches).

@@ -379,18 +379,41 @@ fn assert_adversarial_herded(name: &str) -> Mission {
     mission
 }
 
-/// The two bundled swarms the defence does not herd yet (`docs/paper_map.md`, "Adversarial
-/// table") are held off `P` to `t_max` under the same invariants: no net crossed, no herded fate
-/// outside `S` or its net, every bound and Condition 1 held (with the known limitation
-/// [`CARRIED_THROUGH`] of several nets in `S`, as for every multi-team run).
+/// The bundled swarm the defence does not herd yet (`docs/paper_map.md`, "Adversarial table") is
+/// held off `P` to `t_max` under the same invariants: no net crossed, no herded fate outside `S`
+/// or its net, every bound and Condition 1 held (with the known limitation [`CARRIED_THROUGH`] of
+/// several nets in `S`, as for every multi-team run).
 #[test]
-fn evading_swarms_not_yet_herded_are_held_off_with_every_invariant_held() {
-    for name in ["altitude", "evade"] {
-        let c = run_checked_allowing(adversarial(name), &[STALL_WARNING, CARRIED_THROUGH]);
-        assert!(c.violations.is_empty(), "{name}: invariants violated:\n{:?}", c.violations);
-        assert_eq!(c.outcome, Outcome::Timeout, "{name}");
-        assert!(c.min_gap_to_p_m > 0.0, "{name}");
-    }
+fn an_evading_swarm_not_yet_herded_is_held_off_with_every_invariant_held() {
+    let c = run_checked_allowing(adversarial("evade"), &[STALL_WARNING, CARRIED_THROUGH]);
+    assert!(c.violations.is_empty(), "evade: invariants violated:\n{:?}", c.violations);
+    assert_eq!(c.outcome, Outcome::Timeout, "evade");
+    assert!(c.min_gap_to_p_m > 0.0, "evade");
+}
+
+/// The swarm that passes over the defenders is herded by teams that go on through its splits
+/// (`docs/paper_map.md`, "Incumbent teams"): some team is kept through a re-allocation.
+#[test]
+fn a_swarm_that_passes_over_the_net_is_herded_by_teams_kept_through_its_splits() {
+    let m = assert_adversarial_herded("altitude");
+    assert!(m.world.defence.evasive, "it evades");
+    // At some re-allocation that forms a team, an older team that has not committed (gathering or
+    // seeking) goes on: before incumbency every such team was disbanded and re-formed.
+    let mut mission = Mission::new(adversarial("altitude")).expect("mission");
+    let mut kept_through = 0;
+    mission.run(|m, report| {
+        let Some(first_new) = report.events.iter().find_map(|e| match e {
+            Event::TeamFormed { team, .. } => Some(team.0),
+            _ => None,
+        }) else {
+            return;
+        };
+        kept_through += m.world.teams[..first_new]
+            .iter()
+            .filter(|t| t.is_active() && matches!(t.phase, Phase::Gathering(_) | Phase::Seeking(_)))
+            .count();
+    });
+    assert!(kept_through > 0, "no uncommitted team went on through a re-allocation");
 }
 
 #[test]
