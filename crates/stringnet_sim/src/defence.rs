@@ -254,9 +254,8 @@ pub fn cluster_params(scenario: &Scenario) -> Result<ClusterParams, ParamError> 
 }
 
 /// Whether `team` goes on through a re-allocation as it is (`docs/paper_map.md`, "Incumbent
-/// teams"): it is active and its net has not closed, and its cluster is still tracked with a radius
-/// its net is designed for. Re-forming such a team would only throw
-/// away its gathering or seeking.
+/// teams"): it is active, its net has not closed, and its cluster is still tracked with a radius its
+/// net is designed for. Re-forming such a team would only throw away its gathering or seeking.
 pub fn incumbent(team: &Team, defence: &DefenceState) -> bool {
     team.is_active()
         && !matches!(team.phase, Phase::Herding(_))

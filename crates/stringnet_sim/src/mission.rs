@@ -632,12 +632,11 @@ impl Mission {
     }
 
     /// Re-allocates every defender that is not in a committed team (one herding, or enclosing a
-    /// cluster that still exists with its whole net) or an incumbent one (its cluster survives,
-    /// [`incumbent`]; not when `reform_all`: on the first evidence of evasion, or a defender
-    /// lost before its net closed) over the clusters that
-    /// no such team holds — all but the committed teams when keeping the incumbents would leave a
-    /// cluster without a team; a team whose defenders and design the allocation keeps goes on, the
-    /// others are disbanded and new teams formed.
+    /// cluster that still exists with its whole net) or an incumbent one ([`incumbent`]; none when
+    /// `reform_all`: on the first evidence of evasion, or a defender lost before its net closed)
+    /// over the clusters that no such team holds. When keeping the incumbents would leave a cluster
+    /// without a team, every team but the committed ones is re-allocated. A team whose defenders and
+    /// design the allocation keeps goes on; the others are disbanded and new teams formed.
     fn reallocate(
         &mut self,
         cluster_events: &[ClusterEvent],
