@@ -409,7 +409,7 @@ impl Mission {
             && world.teams.iter().zip(&geometries).all(|(t, g)| {
                 let n_slots = g.formations.n;
                 let topology = &t.net.topology;
-                t.members.iter().chain(&t.reserves).all(|&j| j < n_d)
+                t.defenders().all(|j| j < n_d)
                     && t.members.len() <= n_slots
                     && t.slot_of_member.len() == t.members.len()
                     && t.slot_of_member.iter().all(|&l| l < n_slots)
@@ -686,17 +686,14 @@ impl Mission {
         // The incumbents' defenders stay on their clusters for the next allocation's carry-over.
         let going_on: Vec<(usize, ClusterId)> = (0..self.world.teams.len())
             .filter(|&k| keep[k] && !committed[k])
-            .filter_map(|k| self.world.teams[k].cluster.map(|c| (k, c)))
-            .flat_map(|(k, c)| {
-                let t = &self.world.teams[k];
-                t.members.iter().chain(&t.reserves).map(move |&j| (j, c))
-            })
+            .filter_map(|k| self.world.teams[k].cluster.map(|c| (&self.world.teams[k], c)))
+            .flat_map(|(t, c)| t.defenders().map(move |j| (j, c)))
             .collect();
         let mut kept = vec![false; self.world.teams.len()];
         let mut to_form: Vec<TeamOrder> = Vec::new();
         for order in &orders.teams {
             let same = self.world.teams.iter().enumerate().position(|(k, t)| {
-                let mut defenders: Vec<usize> = t.members.iter().chain(&t.reserves).copied().collect();
+                let mut defenders: Vec<usize> = t.defenders().collect();
                 defenders.sort_unstable();
                 !keep[k]
                     && !kept[k]
@@ -773,7 +770,7 @@ impl Mission {
             w.defence.clusters.iter().filter(|c| !held.contains(&c.id)).cloned().collect();
         let mut in_kept = vec![false; w.defenders.len()];
         for t in w.teams.iter().zip(keep).filter(|(_, c)| **c).map(|(t, _)| t) {
-            for &j in t.members.iter().chain(&t.reserves) {
+            for j in t.defenders() {
                 in_kept[j] = true;
             }
         }
@@ -1355,7 +1352,7 @@ fn guarding_team(
     let threat = defence.picket.and_then(|c| defence.cluster(c))?;
     let mut in_team = defence.lost.clone();
     for t in teams.iter().filter(|t| t.is_active()) {
-        for &j in t.members.iter().chain(&t.reserves) {
+        for j in t.defenders() {
             in_team[j] = true;
         }
     }

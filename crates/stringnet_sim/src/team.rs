@@ -157,6 +157,11 @@ impl Team {
         matches!(self.phase, Phase::Herding(_)) && self.enclosed.is_empty()
     }
 
+    /// Its defenders: the members, then the reserves.
+    pub fn defenders(&self) -> impl Iterator<Item = usize> + '_ {
+        self.members.iter().chain(&self.reserves).copied()
+    }
+
     /// Whether defender `j` is one of its members or reserves.
     pub fn has_defender(&self, j: usize) -> bool {
         self.members.contains(&j) || self.reserves.contains(&j)
