@@ -199,10 +199,6 @@ impl DefenceState {
         excluded: &[bool],
         params: ClusterParams,
     ) -> Vec<ClusterEvent> {
-        if sensed.is_empty() {
-            // Nothing sensed (the swarm left the sensing zone): the clusters stand as they were.
-            return Vec::new();
-        }
         for s in sensed {
             if self.seen.len() <= s.id {
                 self.seen.resize(s.id + 1, false);
@@ -214,6 +210,12 @@ impl DefenceState {
             .filter(|s| !excluded.get(s.id).copied().unwrap_or(false))
             .map(|s| (s.id, s.position_m))
             .unzip();
+        if ids.is_empty() {
+            // No free attacker sensed (the swarm left the sensing zone): the clusters with a free
+            // member stand as they were.
+            self.clusters.retain(|c| c.members.iter().any(|&i| !excluded.get(i).copied().unwrap_or(false)));
+            return Vec::new();
+        }
         let raw = cluster_attackers(&ids, &positions, params);
         let previous: Vec<Cluster> = self.clusters.iter().map(TrackedCluster::to_cluster).collect();
         let tracking = track_clusters(&previous, ClusterId(self.next_cluster_id), raw);
@@ -617,6 +619,37 @@ mod tests {
         .expect("team size");
         assert_eq!(o.teams[0].defenders.len(), minimum);
         assert_eq!(o.reserves.len(), 20 - minimum);
+    }
+
+    #[test]
+    fn clusters_out_of_sight_stand_while_only_held_attackers_are_sensed() {
+        let s = Scenario::default_embedded().expect("default");
+        let params = cluster_params(&s).expect("params");
+        let mut d = DefenceState::new(20, 0);
+        let at = |id: usize, x_m: f64| SensedAttacker {
+            id,
+            position_m: Vec3::new(x_m, 5.0 * id as f64, 150.0),
+            velocity_mps: Vec3::ZERO,
+        };
+        let none_held = vec![false; 3];
+        d.recluster(&[at(0, -450.0), at(1, -450.0), at(2, 300.0)], &none_held, params);
+        assert_eq!(d.clusters.len(), 2);
+        let free_id = d.clusters.iter().find(|c| c.members == [0, 1]).expect("free cluster").id;
+        // Attacker 2 is taken by a closed net; attackers 0 and 1 leave the sensing zone. Only the
+        // held attacker is sensed: the free cluster stands (its team goes on), the held one goes.
+        let held = vec![false, false, true];
+        let events = d.recluster(&[at(2, 300.0)], &held, params);
+        assert!(events.is_empty());
+        assert_eq!(d.clusters.len(), 1);
+        assert_eq!(d.clusters[0].id, free_id);
+        assert_eq!(d.clusters[0].members, [0, 1]);
+        // With nothing sensed at all, the clusters stand too.
+        assert!(d.recluster(&[], &held, params).is_empty());
+        assert_eq!(d.cluster(free_id).map(|c| c.members.clone()), Some(vec![0, 1]));
+        // Back in sight, they are clustered and matched to the same id.
+        d.recluster(&[at(0, -440.0), at(1, -440.0), at(2, 300.0)], &held, params);
+        assert_eq!(d.clusters.len(), 1);
+        assert_eq!(d.clusters[0].id, free_id);
     }
 
     #[test]
