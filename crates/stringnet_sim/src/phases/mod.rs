@@ -237,7 +237,7 @@ pub fn apply(team: &mut Team, transition: Transition, ctx: &PhaseContext<'_>, ev
             Phase::Enclosing(e.with_reopen_started(t))
         }
         (Phase::Enclosing(e), Transition::ReSeek) => {
-            Phase::Seeking(Seeking::from_enclosing(e, ctx.geometry.rho_sn_m))
+            Phase::Seeking(Seeking::from_enclosing(e, ctx.geometry.rho_sn_m, t))
         }
         (Phase::Herding(_), Transition::Remeshed) => {
             team.attach_net(crate::world::NetState::Closed, &ctx.geometry.formations, t, events);

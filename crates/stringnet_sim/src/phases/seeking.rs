@@ -3,7 +3,7 @@
 //! `r_ac − ρ_sn ẑ_body` and a quaternion regulator pointing body z at the swarm. The end test is
 //! one-sided (`docs/paper_map.md`, "Seeking").
 
-use super::enclosing::{Enclosing, ratchet_centre, ratchet_velocity};
+use super::enclosing::{Enclosing, ratchet_centre, ratchet_velocity, smoothstep};
 use super::{CentreState, PhaseContext, Transition};
 use crate::perception::SwarmEstimate;
 use crate::team::Team;
@@ -44,6 +44,10 @@ pub struct Seeking {
     /// [`FIRST_TEAM_EVASION_GAP_FACTOR`] ρ_sn ahead of it without a break.
     #[serde(default)]
     pub receding_near_since_s: Option<f64>,
+    /// When the net began to unfold from the hemisphere back to the plane [s] (seeking again after
+    /// a failed close, `docs/paper_map.md`, "Re-seeking"; `None`: the plane from the start).
+    #[serde(default)]
+    pub unfold_start_s: Option<f64>,
 }
 
 impl Seeking {
@@ -55,12 +59,14 @@ impl Seeking {
             angular_cmd_body_radps2: Vec3::ZERO,
             receding_since_s: None,
             receding_near_since_s: None,
+            unfold_start_s: None,
         }
     }
 
     /// Back from enclosing (the close test failed, `docs/paper_map.md`, "Closed-loop defence"):
     /// the plane's centre at the hemisphere's apex, moving with it, with its attitude.
-    pub fn from_enclosing(e: &Enclosing, rho_sn_m: f64) -> Seeking {
+    /// The slots unfold from the hemisphere to the plane from `t_s` on ([`unfolded_slot_in_body`]).
+    pub fn from_enclosing(e: &Enclosing, rho_sn_m: f64, t_s: f64) -> Seeking {
         let mut body =
             VirtualBody::at_rest(e.centre_m - rho_sn_m * (e.world_from_body * Vec3::Z), e.world_from_body);
         body.velocity_mps = e.centre_velocity_mps;
@@ -70,6 +76,7 @@ impl Seeking {
             angular_cmd_body_radps2: Vec3::ZERO,
             receding_since_s: None,
             receding_near_since_s: None,
+            unfold_start_s: Some(t_s),
         }
     }
 
@@ -144,11 +151,30 @@ impl Seeking {
         body.angular_accel_body_radps2 = rot;
     }
 
-    /// Each member's plane slot carried by the body, with the R(q) velocity and acceleration terms.
+    /// Each member's plane slot carried by the body, with the R(q) velocity and acceleration terms;
+    /// while the net unfolds after a failed close, its slot on the way from the hemisphere
+    /// ([`unfolded_slot_in_body`]), with the unfolding's own velocity.
     pub fn write_references(&self, team: &Team, ctx: &PhaseContext<'_>, refs: &mut [Reference]) {
-        let plane = &ctx.geometry.formations.plane_in_body;
+        let f = &ctx.geometry.formations;
+        let unfolding = self
+            .unfold_start_s
+            .map(|t0| smoothstep((ctx.t_s - t0) / ctx.geometry.morph_duration_s))
+            .filter(|&(x, _)| x < 1.0);
         for (&j, &l) in team.members.iter().zip(&team.slot_of_member) {
-            refs[j] = self.body.slot_kinematics(plane[l]);
+            refs[j] = match unfolding {
+                None => self.body.slot_kinematics(f.plane_in_body[l]),
+                Some((x, dx)) => {
+                    let rho_sn_m = ctx.geometry.rho_sn_m;
+                    let (hemisphere, plane) = (f.hemisphere_in_body[l], f.plane_in_body[l]);
+                    // d slot / dx = p − (h + ρ_sn ẑ), times dx/dt.
+                    let unfold_velocity_in_body =
+                        (plane - (hemisphere + rho_sn_m * Vec3::Z)) * (dx / ctx.geometry.morph_duration_s);
+                    let mut r =
+                        self.body.slot_kinematics(unfolded_slot_in_body(hemisphere, plane, rho_sn_m, x));
+                    r.velocity_mps += self.body.world_from_body * unfold_velocity_in_body;
+                    r
+                }
+            };
         }
     }
 
@@ -185,6 +211,15 @@ impl Seeking {
     }
 }
 
+/// A slot [m; the plane's body frame, origin at the apex] on the way from the hemisphere (`x` = 0;
+/// `hemisphere_in_body` is about the sphere's centre, `ρ_sn` ahead of the apex) to the plane
+/// (`x` = 1): `(1 − x)(h + ρ_sn ẑ) + x p`. Every edge is the same blend of its two end states, so
+/// its length never exceeds the longer of the two (Condition 1 holds on the way back as on the way
+/// in; `docs/paper_map.md`, "Re-seeking").
+pub fn unfolded_slot_in_body(hemisphere_in_body: Vec3, plane_in_body: Vec3, rho_sn_m: f64, x: f64) -> Vec3 {
+    (1.0 - x) * (hemisphere_in_body + rho_sn_m * Vec3::Z) + x * plane_in_body
+}
+
 /// Whether a receding that began at `since_s` (if it did) has lasted [`RECEDING_EVASION_S`] by `t_s`.
 fn receded_long_enough(since_s: Option<f64>, t_s: f64) -> bool {
     since_s.is_some_and(|t0| t_s - t0 >= RECEDING_EVASION_S)
@@ -204,6 +239,7 @@ mod tests {
             angular_cmd_body_radps2: Vec3::ZERO,
             receding_since_s: None,
             receding_near_since_s: None,
+            unfold_start_s: None,
         };
         let away = SwarmEstimate {
             centre_m: Vec3::new(0.0, 0.0, 300.0),
@@ -215,5 +251,50 @@ mod tests {
         assert!(s.recedes(&away) && !s.recedes(&toward));
         s.receding_since_s = Some(10.0);
         assert!(!s.evaded(14.9) && s.evaded(10.0 + RECEDING_EVASION_S));
+    }
+
+    #[test]
+    fn the_net_unfolds_from_the_hemisphere_to_the_plane_with_no_edge_longer_than_at_either_end() {
+        for (n, rho_sn_m) in [(4, 30.0), (6, 45.0), (12, 58.4), (20, 73.6), (32, 90.0)] {
+            let f = stringnet_math::formation::formations(n, rho_sn_m, 1.0).expect("formations");
+            let k_pl = f.k_pl_bound(84.6 - 4.0).expect("k_pl"); // as the simulation scales the plane
+            let f = f.with_k_pl(k_pl).expect("k_pl");
+            let world_from_body = Quat::from_rotation_y(0.7) * Quat::from_rotation_x(-0.3);
+            let e = Enclosing {
+                world_from_body,
+                centre_m: Vec3::new(-300.0, 120.0, 80.0),
+                centre_velocity_mps: Vec3::new(1.0, -2.0, 0.5),
+                morph_start_s: Some(0.0),
+                reopen_start_s: Some(20.0),
+                committed: vec![0],
+            };
+            let s = Seeking::from_enclosing(&e, rho_sn_m, 40.0);
+            assert_eq!(s.unfold_start_s, Some(40.0));
+            let at = |x: f64, l: usize| {
+                s.body.slot_position(unfolded_slot_in_body(
+                    f.hemisphere_in_body[l],
+                    f.plane_in_body[l],
+                    rho_sn_m,
+                    x,
+                ))
+            };
+            for l in 0..n {
+                // It starts where the enclosing hemisphere left each slot and ends on the plane.
+                let hemisphere_m = e.centre_m + world_from_body * f.hemisphere_in_body[l];
+                assert!(at(0.0, l).distance(hemisphere_m) < 1e-9, "n = {n}, slot {l}");
+                assert!(at(1.0, l).distance(s.body.slot_position(f.plane_in_body[l])) < 1e-9);
+            }
+            for &[a, b] in &f.open_net.edges {
+                let ends = at(0.0, a).distance(at(0.0, b)).max(at(1.0, a).distance(at(1.0, b)));
+                for k in 0..=50 {
+                    let x = f64::from(k) / 50.0;
+                    assert!(at(x, a).distance(at(x, b)) <= ends + 1e-9, "n = {n}, edge {a}-{b}, x = {x}");
+                }
+                assert!(
+                    ends <= 84.6 - 4.0 + 1e-9,
+                    "n = {n}: the plane and the hemisphere leave the tracking room"
+                );
+            }
+        }
     }
 }
