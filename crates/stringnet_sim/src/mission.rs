@@ -635,8 +635,9 @@ impl Mission {
     /// cluster that still exists with its whole net) or an incumbent one ([`incumbent`]; none when
     /// `reform_all`: on the first evidence of evasion, or a defender lost before its net closed)
     /// over the clusters that no such team holds. When keeping the incumbents would leave a cluster
-    /// without a team, every team but the committed ones is re-allocated. A team whose defenders and
-    /// design the allocation keeps goes on; the others are disbanded and new teams formed.
+    /// without a team, their reserves (their beaters) are allocated too; when that still leaves one,
+    /// every team but the committed ones is re-allocated. A team whose defenders and design the
+    /// allocation keeps goes on; the others are disbanded and new teams formed.
     fn reallocate(
         &mut self,
         cluster_events: &[ClusterEvent],
@@ -678,10 +679,20 @@ impl Mission {
             .map(|(t, &c)| !reform_all && !c && incumbent(t, &w.defence))
             .collect();
         let mut keep: Vec<bool> = committed.iter().zip(&incumbents).map(|(&c, &i)| c || i).collect();
-        let mut orders = self.orders_around(&keep, &committed, cluster_events, excluded)?;
+        let mut orders = self.orders_around(&keep, &committed, false, cluster_events, excluded)?;
         if !orders.unserved.is_empty() && incumbents.contains(&true) {
-            keep.clone_from(&committed);
-            orders = self.orders_around(&keep, &committed, cluster_events, excluded)?;
+            // First the incumbents' reserves (their beaters) are allocated too; only if that still
+            // leaves a cluster without a team is every incumbent re-formed.
+            let with_reserves = self.orders_around(&keep, &committed, true, cluster_events, excluded)?;
+            if with_reserves.unserved.is_empty() {
+                orders = with_reserves;
+                for (t, _) in self.world.teams.iter_mut().zip(&incumbents).filter(|(_, i)| **i) {
+                    t.reserves.clear();
+                }
+            } else {
+                keep.clone_from(&committed);
+                orders = self.orders_around(&keep, &committed, false, cluster_events, excluded)?;
+            }
         }
         // The incumbents' defenders stay on their clusters for the next allocation's carry-over.
         let going_on: Vec<(usize, ClusterId)> = (0..self.world.teams.len())
@@ -741,11 +752,13 @@ impl Mission {
 
     /// The allocation of every defender outside the teams `keep` marks over the clusters those
     /// teams do not hold (their own, and a part of a split inside a `committed` enclosing net: every
-    /// member one its team committed to).
+    /// member one its team committed to). With `release_incumbent_reserves`, the reserves of the
+    /// kept teams that have not committed are allocated too.
     fn orders_around(
         &self,
         keep: &[bool],
         committed: &[bool],
+        release_incumbent_reserves: bool,
         cluster_events: &[ClusterEvent],
         excluded: &[bool],
     ) -> Result<Orders, MissionError> {
@@ -769,8 +782,11 @@ impl Mission {
         let free_clusters: Vec<TrackedCluster> =
             w.defence.clusters.iter().filter(|c| !held.contains(&c.id)).cloned().collect();
         let mut in_kept = vec![false; w.defenders.len()];
-        for t in w.teams.iter().zip(keep).filter(|(_, c)| **c).map(|(t, _)| t) {
-            for j in t.defenders() {
+        for ((t, &is_committed), _) in w.teams.iter().zip(committed).zip(keep).filter(|(_, k)| **k) {
+            // An incumbent's reserves (its beaters) are the allocation's too when released.
+            let reserves: &[usize] =
+                if release_incumbent_reserves && !is_committed { &[] } else { &t.reserves };
+            for &j in t.members.iter().chain(reserves) {
                 in_kept[j] = true;
             }
         }

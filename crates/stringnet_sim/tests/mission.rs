@@ -379,41 +379,73 @@ fn assert_adversarial_herded(name: &str) -> Mission {
     mission
 }
 
-/// The bundled swarm the defence does not herd yet (`docs/paper_map.md`, "Adversarial table") is
-/// held off `P` to `t_max` under the same invariants: no net crossed, no herded fate outside `S`
-/// or its net, every bound and Condition 1 held (with the known limitation [`CARRIED_THROUGH`] of
-/// several nets in `S`, as for every multi-team run).
+/// The evading swarms of the bundled scenarios that the defence does not herd yet (`evade`, and
+/// `altitude` since the incumbents' reserves are released; `docs/paper_map.md`, "Adversarial
+/// table") are held off: no attacker reaches `P` or gets through a net, every bound and Condition 1
+/// held (with the known limitation [`CARRIED_THROUGH`] of several nets in `S`, as for every
+/// multi-team run).
 #[test]
-fn an_evading_swarm_not_yet_herded_is_held_off_with_every_invariant_held() {
-    let c = run_checked_allowing(adversarial("evade"), &[STALL_WARNING, CARRIED_THROUGH]);
-    assert!(c.violations.is_empty(), "evade: invariants violated:\n{:?}", c.violations);
-    assert_eq!(c.outcome, Outcome::Timeout, "evade");
-    assert!(c.min_gap_to_p_m > 0.0, "evade");
+fn evading_swarms_not_yet_herded_are_held_off_with_every_invariant_held() {
+    for name in ["evade", "altitude"] {
+        let c = run_checked_allowing(adversarial(name), &[STALL_WARNING, CARRIED_THROUGH]);
+        assert!(c.violations.is_empty(), "{name}: invariants violated:\n{:?}", c.violations);
+        assert_eq!(c.outcome, Outcome::Timeout, "{name}");
+        assert!(c.min_gap_to_p_m > 0.0, "{name}");
+    }
 }
 
-/// The swarm that passes over the defenders is herded by teams that go on through its splits
-/// (`docs/paper_map.md`, "Incumbent teams"): some team is kept through a re-allocation.
+/// An evading swarm met head-on (the adversarial table's `evade`/`head-on` row) is herded by teams
+/// that go on through its splits (`docs/paper_map.md`, "Incumbent teams"): some team that has not
+/// committed is kept through a re-allocation, and some new team is formed from the reserves (the
+/// beaters) of a team that goes on, rather than every team being re-formed.
 #[test]
-fn a_swarm_that_passes_over_the_net_is_herded_by_teams_kept_through_its_splits() {
-    let m = assert_adversarial_herded("altitude");
-    assert!(m.world.defence.evasive, "it evades");
-    // At some re-allocation that forms a team, an older team that has not committed (gathering or
-    // seeking) goes on: before incumbency every such team was disbanded and re-formed.
-    let mut mission = Mission::new(adversarial("altitude")).expect("mission");
-    let mut kept_through = 0;
+fn an_evading_swarm_is_herded_by_teams_kept_through_its_splits() {
+    let scenario =
+        || Scenario::from_toml("evade-head-on", include_str!("data/evade-head-on.toml")).expect("valid");
+    let c = run_checked_allowing(scenario(), &[STALL_WARNING, CARRIED_THROUGH]);
+    assert!(c.violations.is_empty(), "invariants violated:\n{:?}", c.violations);
+    assert_eq!(c.outcome, Outcome::Herded);
+    assert!(c.fates.iter().all(|f| f.fate == Fate::Herded), "not every attacker herded");
+    let mut mission = Mission::new(scenario()).expect("mission");
+    let (mut kept_through, mut from_reserves) = (0, 0);
+    // Each active team's reserves after the previous step.
+    let mut reserves_before: Vec<(usize, Vec<usize>)> = Vec::new();
     mission.run(|m, report| {
-        let Some(first_new) = report.events.iter().find_map(|e| match e {
-            Event::TeamFormed { team, .. } => Some(team.0),
-            _ => None,
-        }) else {
-            return;
-        };
-        kept_through += m.world.teams[..first_new]
+        let formed: Vec<(usize, &[usize])> = report
+            .events
             .iter()
-            .filter(|t| t.is_active() && matches!(t.phase, Phase::Gathering(_) | Phase::Seeking(_)))
-            .count();
+            .filter_map(|e| match e {
+                Event::TeamFormed { team, defenders, .. } => Some((team.0, defenders.as_slice())),
+                _ => None,
+            })
+            .collect();
+        if let Some(&(first_new, _)) = formed.first() {
+            let goes_on = |k: usize| m.world.teams[k].is_active();
+            kept_through += m.world.teams[..first_new]
+                .iter()
+                .filter(|t| t.is_active() && matches!(t.phase, Phase::Gathering(_) | Phase::Seeking(_)))
+                .count();
+            from_reserves += formed
+                .iter()
+                .filter(|(_, defenders)| {
+                    reserves_before
+                        .iter()
+                        .any(|(k, r)| goes_on(*k) && defenders.iter().any(|j| r.contains(j)))
+                })
+                .count();
+        }
+        reserves_before = m
+            .world
+            .teams
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.is_active() && !t.reserves.is_empty())
+            .map(|(k, t)| (k, t.reserves.clone()))
+            .collect();
     });
+    assert!(mission.world.defence.evasive, "it evades");
     assert!(kept_through > 0, "no uncommitted team went on through a re-allocation");
+    assert!(from_reserves > 0, "no team was formed from the reserves of a team that goes on");
 }
 
 #[test]
