@@ -110,6 +110,28 @@ pub fn map_hemisphere_to_plane(point_in_body: Vec3, k_pl: f64) -> Vec3 {
     k_pl * Vec3::new(point_in_body.x, point_in_body.y, 0.0)
 }
 
+/// A slot on the way from the hemisphere (`x` = 0) back to the plane (`x` = 1), in the plane
+/// body's frame (origin at the plane's centre, where the hemisphere's apex is: the hemisphere
+/// slot `h`, about the sphere's centre, is `ρ_sn` further along `+z`):
+/// `(1 − x)(h + ρ_sn ẑ) + x p` for the plane slot `p` of the same index. Every edge is then the
+/// same blend of its two end states, so its length never exceeds the longer of the two (the
+/// net unfolding after a failed close, `docs/paper_map.md`, "Re-seeking").
+///
+/// ```
+/// use stringnet_math::{formation::unfold_hemisphere_to_plane, Vec3};
+/// let (h, p) = (Vec3::new(3.0, 4.0, -5.0), Vec3::new(4.5, 6.0, 0.0));
+/// assert_eq!(unfold_hemisphere_to_plane(h, p, 5.0, 0.0), Vec3::new(3.0, 4.0, 0.0));
+/// assert_eq!(unfold_hemisphere_to_plane(h, p, 5.0, 1.0), p);
+/// ```
+pub fn unfold_hemisphere_to_plane(
+    hemisphere_in_body: Vec3,
+    plane_in_body: Vec3,
+    rho_sn_m: f64,
+    x: f64,
+) -> Vec3 {
+    (1.0 - x) * (hemisphere_in_body + rho_sn_m * Vec3::Z) + x * plane_in_body
+}
+
 /// Lemma 1's upper bound on the plane's scale, `k_pl ≤ R̄_sb / R_hs^max`, from the edge limit and
 /// the hemisphere's longest open-net edge (both in m).
 ///

@@ -12,6 +12,7 @@ use crate::virtual_body::{VirtualBody, seek_attitude_accel, seek_translation_acc
 use serde::{Deserialize, Serialize};
 use stringnet_math::Vec3;
 use stringnet_math::dynamics::{TimeStep, drag_accel};
+use stringnet_math::formation::unfold_hemisphere_to_plane;
 use stringnet_math::gathering::GatheringPlan;
 
 /// How long [s] a cluster must recede from the seeking plane without a break to count as evading.
@@ -65,7 +66,7 @@ impl Seeking {
 
     /// Back from enclosing (the close test failed, `docs/paper_map.md`, "Closed-loop defence"):
     /// the plane's centre at the hemisphere's apex, moving with it, with its attitude.
-    /// The slots unfold from the hemisphere to the plane from `t_s` on ([`unfolded_slot_in_body`]).
+    /// The slots unfold from the hemisphere to the plane from `t_s` on ([`unfold_hemisphere_to_plane`]).
     pub fn from_enclosing(e: &Enclosing, rho_sn_m: f64, t_s: f64) -> Seeking {
         let mut body =
             VirtualBody::at_rest(e.centre_m - rho_sn_m * (e.world_from_body * Vec3::Z), e.world_from_body);
@@ -153,7 +154,7 @@ impl Seeking {
 
     /// Each member's plane slot carried by the body, with the R(q) velocity and acceleration terms;
     /// while the net unfolds after a failed close, its slot on the way from the hemisphere
-    /// ([`unfolded_slot_in_body`]), with the unfolding's own velocity.
+    /// ([`unfold_hemisphere_to_plane`]), with the unfolding's own velocity.
     pub fn write_references(&self, team: &Team, ctx: &PhaseContext<'_>, refs: &mut [Reference]) {
         let f = &ctx.geometry.formations;
         let unfolding = self
@@ -170,7 +171,7 @@ impl Seeking {
                     let unfold_velocity_in_body =
                         (plane - (hemisphere + rho_sn_m * Vec3::Z)) * (dx / ctx.geometry.morph_duration_s);
                     let mut r =
-                        self.body.slot_kinematics(unfolded_slot_in_body(hemisphere, plane, rho_sn_m, x));
+                        self.body.slot_kinematics(unfold_hemisphere_to_plane(hemisphere, plane, rho_sn_m, x));
                     r.velocity_mps += self.body.world_from_body * unfold_velocity_in_body;
                     r
                 }
@@ -209,15 +210,6 @@ impl Seeking {
             world_from_body: self.body.world_from_body,
         }
     }
-}
-
-/// A slot [m; the plane's body frame, origin at the apex] on the way from the hemisphere (`x` = 0;
-/// `hemisphere_in_body` is about the sphere's centre, `ρ_sn` ahead of the apex) to the plane
-/// (`x` = 1): `(1 − x)(h + ρ_sn ẑ) + x p`. Every edge is the same blend of its two end states, so
-/// its length never exceeds the longer of the two (Condition 1 holds on the way back as on the way
-/// in; `docs/paper_map.md`, "Re-seeking").
-pub fn unfolded_slot_in_body(hemisphere_in_body: Vec3, plane_in_body: Vec3, rho_sn_m: f64, x: f64) -> Vec3 {
-    (1.0 - x) * (hemisphere_in_body + rho_sn_m * Vec3::Z) + x * plane_in_body
 }
 
 /// Whether a receding that began at `since_s` (if it did) has lasted [`RECEDING_EVASION_S`] by `t_s`.
@@ -271,7 +263,7 @@ mod tests {
             let s = Seeking::from_enclosing(&e, rho_sn_m, 40.0);
             assert_eq!(s.unfold_start_s, Some(40.0));
             let at = |x: f64, l: usize| {
-                s.body.slot_position(unfolded_slot_in_body(
+                s.body.slot_position(unfold_hemisphere_to_plane(
                     f.hemisphere_in_body[l],
                     f.plane_in_body[l],
                     rho_sn_m,
