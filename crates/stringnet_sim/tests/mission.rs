@@ -622,6 +622,27 @@ fn a_failed_close_morphs_back_to_the_hemisphere_with_condition_1_held() {
     }
 }
 
+/// After a failed close and the morph back, the net unfolds from the hemisphere to the plane
+/// (`docs/paper_map.md`, "Re-seeking") with Condition 1 held. The scenario is the battery episode
+/// where the hemisphere went straight back to the plane and an edge grew to 86.2 m.
+#[test]
+fn a_net_seeking_again_unfolds_to_the_plane_with_condition_1_held() {
+    let text = include_str!("data/unfold.toml");
+    let mut mission = Mission::new(Scenario::from_toml("unfold", text).expect("valid")).expect("mission");
+    let (mut violations, mut unfolding_steps) = (0, 0);
+    mission.run(|m, r| {
+        violations += r.events.iter().filter(|e| matches!(e, Event::EdgeViolation { .. })).count();
+        unfolding_steps += m
+            .world
+            .teams
+            .iter()
+            .filter(|t| matches!(&t.phase, Phase::Seeking(s) if s.unfold_start_s.is_some()))
+            .count();
+    });
+    assert!(unfolding_steps > 0, "no team sought again after a failed close: it tests nothing");
+    assert_eq!(violations, 0, "Condition 1 broken {violations} times");
+}
+
 /// A `press` swarm that re-clusters into two parts while it pushes on the closing net stays in
 /// that net: the team is not re-allocated while every part is inside its sphere, and the swarm
 /// is herded (`docs/paper_map.md`, "A split inside the net"). Before, the split disbanded the team,
