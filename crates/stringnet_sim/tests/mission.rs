@@ -488,13 +488,13 @@ fn a_swarm_that_presses_on_the_closed_net_is_herded() {
 }
 
 #[test]
-#[ignore = "large team, release only: run by .ci/run with --ignored"]
+#[ignore = "large team, about 2 min in the optimised test profile: run by .ci/run with --ignored"]
 fn large_100v50_is_herded() {
     assert_herded_cleanly("large-100v50");
 }
 
 #[test]
-#[ignore = "large team, release only: run by .ci/run with --ignored"]
+#[ignore = "large team, about 2 min in the optimised test profile: run by .ci/run with --ignored"]
 fn large_200v100_is_herded() {
     assert_herded_cleanly("large-200v100");
 }
