@@ -180,7 +180,7 @@ impl DefenceState {
     /// closed net, not breached) and in no cluster now: a part of the swarm out of sight.
     pub fn part_out_of_sight(&self, excluded: &[bool]) -> bool {
         self.seen.iter().enumerate().any(|(id, &seen)| {
-            seen && !excluded.get(id).copied().unwrap_or(false)
+            seen && not_excluded(excluded, id)
                 && !self.clusters.iter().any(|c| c.members.binary_search(&id).is_ok())
         })
     }
@@ -205,15 +205,12 @@ impl DefenceState {
             }
             self.seen[s.id] = true;
         }
-        let (ids, positions): (Vec<usize>, Vec<Vec3>) = sensed
-            .iter()
-            .filter(|s| !excluded.get(s.id).copied().unwrap_or(false))
-            .map(|s| (s.id, s.position_m))
-            .unzip();
+        let (ids, positions): (Vec<usize>, Vec<Vec3>) =
+            sensed.iter().filter(|s| not_excluded(excluded, s.id)).map(|s| (s.id, s.position_m)).unzip();
         if ids.is_empty() {
             // No free attacker sensed (the swarm left the sensing zone): the clusters with a free
             // member stand as they were.
-            self.clusters.retain(|c| c.members.iter().any(|&i| !excluded.get(i).copied().unwrap_or(false)));
+            self.clusters.retain(|c| c.members.iter().any(|&i| not_excluded(excluded, i)));
             return Vec::new();
         }
         let raw = cluster_attackers(&ids, &positions, params);
@@ -223,6 +220,12 @@ impl DefenceState {
         self.next_cluster_id = tracking.next_id.0;
         tracking.events
     }
+}
+
+/// Whether attacker `id` is not marked in `excluded` (by attacker id, as [`held_attackers`] gives:
+/// an id beyond it is not excluded).
+fn not_excluded(excluded: &[bool], id: usize) -> bool {
+    !excluded.get(id).copied().unwrap_or(false)
 }
 
 /// By attacker id: whether it is no longer the defence's to cluster or to close a net on (held by
@@ -265,6 +268,49 @@ pub fn incumbent(team: &Team, defence: &DefenceState) -> bool {
             .cluster
             .and_then(|c| defence.cluster(c))
             .is_some_and(|c| c.radius_m <= team.design.swarm_radius_m)
+}
+
+/// Why a re-allocation disbanded a team (`team_disbanded`'s `reason`; `docs/paper_map.md`,
+/// "Incumbent teams").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DisbandReason {
+    /// Its closed net holds no attacker (`Team::herds_nothing`).
+    EmptyNet,
+    /// Every team that had not committed was re-formed: the swarm was first seen to evade (the
+    /// teams take beaters).
+    Evasion,
+    /// Every team that had not committed was re-formed: a defender was lost before its net closed.
+    DefenderLost,
+    /// Its cluster is gone: merged into another one, or no longer tracked.
+    ClusterGone,
+    /// Its cluster outgrew the radius its net is designed for.
+    ClusterOutgrown,
+    /// It would have gone on, but keeping it (even with its reserves given up) left a cluster
+    /// without a team, so the teams were re-formed.
+    ClusterUnserved,
+}
+
+/// Why `team`, not kept by a re-allocation, is disbanded: `reform_all` when every team that had
+/// not committed is re-formed; `was_incumbent` when it would have gone on ([`incumbent`]).
+pub fn disband_reason(
+    team: &Team,
+    defence: &DefenceState,
+    was_incumbent: bool,
+    reform_all: Option<DisbandReason>,
+) -> DisbandReason {
+    if team.herds_nothing() {
+        return DisbandReason::EmptyNet;
+    }
+    if let Some(reason) = reform_all {
+        return reason;
+    }
+    match team.cluster.and_then(|c| defence.cluster(c)) {
+        _ if was_incumbent => DisbandReason::ClusterUnserved,
+        None => DisbandReason::ClusterGone,
+        Some(c) if c.radius_m > team.design.swarm_radius_m => DisbandReason::ClusterOutgrown,
+        Some(_) => DisbandReason::ClusterUnserved,
+    }
 }
 
 /// The attackers a team is after, as two ascending id lists: the ones its closed net holds once it

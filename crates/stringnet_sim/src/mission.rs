@@ -9,9 +9,10 @@
 use crate::agent::AgentState;
 use crate::attackers::{AttackerPolicy, AttackerView};
 use crate::defence::{
-    AllocationRules, DefenceState, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster, allocate,
-    beater_point_m, beater_reference, cluster_params, escaped_while_enclosed, guard_point_m, held_attackers,
-    herding_goal_apart_m, incumbent, picket_point_m, team_sensed, team_targets,
+    AllocationRules, DefenceState, DisbandReason, Orders, REPLAN_PERIOD_S, TeamOrder, TrackedCluster,
+    allocate, beater_point_m, beater_reference, cluster_params, disband_reason, escaped_while_enclosed,
+    guard_point_m, held_attackers, herding_goal_apart_m, incumbent, picket_point_m, team_sensed,
+    team_targets,
 };
 use crate::derived::Derived;
 use crate::net_contact::{ContactEvent, NetContactParams, NetContactResolver, NetStep};
@@ -123,13 +124,14 @@ pub enum Event {
         /// The cluster it guards against.
         cluster: u32,
     },
-    /// A team was disbanded (its cluster split, merged or vanished, or it lost a defender before
-    /// closing): its defenders go to the next allocation.
+    /// A team was disbanded: its defenders go to the next allocation.
     TeamDisbanded {
         /// Time [s].
         t_s: f64,
         /// The team.
         team: TeamId,
+        /// Why.
+        reason: DisbandReason,
     },
     /// The closed net would not hold every member of its cluster: the sphere morphs back to the
     /// hemisphere and the team seeks again.
@@ -570,7 +572,12 @@ impl Mission {
                 };
                 self.world.defence.unsettled_since_s = None;
                 self.world.defence.beaters_due = false;
-                self.reallocate(&changes, &excluded, beaters_due || lost_before_closing, events)?;
+                let reform_all = if lost_before_closing {
+                    Some(DisbandReason::DefenderLost)
+                } else {
+                    beaters_due.then_some(DisbandReason::Evasion)
+                };
+                self.reallocate(&changes, &excluded, reform_all, events)?;
             }
             self.update_team_estimates();
             self.closed_loop_checks(events);
@@ -633,16 +640,17 @@ impl Mission {
 
     /// Re-allocates every defender that is not in a committed team (one herding, or enclosing a
     /// cluster that still exists with its whole net) or an incumbent one ([`incumbent`]; none when
-    /// `reform_all`: on the first evidence of evasion, or a defender lost before its net closed)
-    /// over the clusters that no such team holds. When keeping the incumbents would leave a cluster
-    /// without a team, their reserves (their beaters) are allocated too; when that still leaves one,
-    /// every team but the committed ones is re-allocated. A team whose defenders and design the
-    /// allocation keeps goes on; the others are disbanded and new teams formed.
+    /// `reform_all` gives a reason: the first evidence of evasion, or a defender lost before its net
+    /// closed) over the clusters that no such team holds. When keeping the incumbents would leave a
+    /// cluster without a team, their reserves (their beaters) are allocated too; when that still
+    /// leaves one, every team but the committed ones is re-allocated. A team whose defenders and
+    /// design the allocation keeps goes on; the others are disbanded, each with its
+    /// [`disband_reason`], and new teams formed.
     fn reallocate(
         &mut self,
         cluster_events: &[ClusterEvent],
         excluded: &[bool],
-        reform_all: bool,
+        reform_all: Option<DisbandReason>,
         events: &mut Vec<Event>,
     ) -> Result<(), MissionError> {
         let t_s = self.world.t_s;
@@ -676,7 +684,7 @@ impl Mission {
             .teams
             .iter()
             .zip(&committed)
-            .map(|(t, &c)| !reform_all && !c && incumbent(t, &w.defence))
+            .map(|(t, &c)| reform_all.is_none() && !c && incumbent(t, &w.defence))
             .collect();
         let mut keep: Vec<bool> = committed.iter().zip(&incumbents).map(|(&c, &i)| c || i).collect();
         let mut orders = self.orders_around(&keep, &committed, false, cluster_events, excluded)?;
@@ -725,6 +733,7 @@ impl Mission {
         for k in 0..self.world.teams.len() {
             let t = &mut self.world.teams[k];
             if t.is_active() && !keep[k] && !kept[k] {
+                let reason = disband_reason(t, &self.world.defence, incumbents[k], reform_all);
                 t.detach_net(t_s, events);
                 t.last_centre = Some(phases::centre(t));
                 t.members.clear();
@@ -732,7 +741,7 @@ impl Mission {
                 t.reserves.clear();
                 t.plan = None;
                 t.phase = Phase::Done;
-                events.push(Event::TeamDisbanded { t_s, team: t.id });
+                events.push(Event::TeamDisbanded { t_s, team: t.id, reason });
             }
         }
         for order in to_form {

@@ -6,6 +6,7 @@
 use stringnet_math::Vec3;
 use stringnet_math::avoidance::DEFENDER_MIN_SEPARATION_M;
 use stringnet_math::geometry::{point_crosses_moving_triangle, point_inside_closed_net};
+use stringnet_sim::defence::DisbandReason;
 use stringnet_sim::mission::{Event, Mission, Outcome};
 use stringnet_sim::outcome::{AttackerFate, Fate};
 use stringnet_sim::phases::{Phase, PhaseName};
@@ -391,6 +392,55 @@ fn evading_swarms_not_yet_herded_are_held_off_with_every_invariant_held() {
         assert!(c.violations.is_empty(), "{name}: invariants violated:\n{:?}", c.violations);
         assert_eq!(c.outcome, Outcome::Timeout, "{name}");
         assert!(c.min_gap_to_p_m > 0.0, "{name}");
+    }
+}
+
+/// Every `team_disbanded` says why, and every reason comes out of a bundled run: the evading swarms
+/// (`evade`, `altitude`) give the first evasion, clusters gone, outgrown and left unserved, and an
+/// empty closed net; `two-defenders-lost` a defender lost before its net closed. A cluster said to
+/// be gone is no longer tracked, one said to be outgrown is wider than its team's design, and an
+/// empty net's team herded nothing.
+#[test]
+fn every_disband_reason_comes_out_of_a_bundled_run_and_holds() {
+    let mut seen: Vec<DisbandReason> = Vec::new();
+    for scenario in
+        [adversarial("evade"), adversarial("altitude"), load_scenario("two-defenders-lost").expect("bundled")]
+    {
+        let mut mission = Mission::new(scenario).expect("mission");
+        let mut herding_nothing: Vec<bool> = Vec::new();
+        mission.run(|m, report| {
+            for e in &report.events {
+                let Event::TeamDisbanded { t_s, team, reason } = e else { continue };
+                let t = &m.world.teams[team.0];
+                let cluster = t.cluster.and_then(|c| m.world.defence.cluster(c));
+                match reason {
+                    DisbandReason::ClusterGone => {
+                        assert!(cluster.is_none(), "t = {t_s}: team {} {reason:?}", team.0)
+                    }
+                    DisbandReason::ClusterOutgrown => assert!(
+                        cluster.is_some_and(|c| c.radius_m > t.design.swarm_radius_m),
+                        "t = {t_s}: team {} {reason:?}",
+                        team.0
+                    ),
+                    DisbandReason::EmptyNet => {
+                        assert!(
+                            herding_nothing.get(team.0).copied().unwrap_or(false),
+                            "t = {t_s}: team {}",
+                            team.0
+                        )
+                    }
+                    _ => {}
+                }
+                if !seen.contains(reason) {
+                    seen.push(*reason);
+                }
+            }
+            herding_nothing = m.world.teams.iter().map(|t| t.herds_nothing()).collect();
+        });
+    }
+    use DisbandReason::*;
+    for reason in [EmptyNet, Evasion, DefenderLost, ClusterGone, ClusterOutgrown, ClusterUnserved] {
+        assert!(seen.contains(&reason), "{reason:?} never came out; seen {seen:?}");
     }
 }
 
