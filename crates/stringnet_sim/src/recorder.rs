@@ -235,6 +235,8 @@ struct Summary<'a> {
     teams: Vec<TeamSummary<'a>>,
     /// Defenders lost to faults, ascending.
     lost_defenders: Vec<usize>,
+    /// Free attackers outside the sensing zone at the end, ascending (`World::free_out_of_sight`).
+    free_out_of_sight: Vec<usize>,
     min_attacker_gap_to_p_m: f64,
     max_attached_edge_m: f64,
     max_edge_limit_m: f64,
@@ -323,6 +325,7 @@ fn summary<'a>(
             })
             .collect(),
         lost_defenders: (0..w.defence.lost.len()).filter(|&j| w.defence.lost[j]).collect(),
+        free_out_of_sight: w.free_out_of_sight(),
         min_attacker_gap_to_p_m: m.min_attacker_gap_to_p_m,
         max_attached_edge_m: m.max_attached_edge_m,
         max_edge_limit_m: s.config.stringnet.max_edge_m,

@@ -5,7 +5,7 @@
 
 use crate::agent::AgentState;
 use crate::defence::DefenceState;
-use crate::outcome::AttackerFate;
+use crate::outcome::{AttackerFate, Fate};
 use crate::perception::{Perception, SwarmEstimate};
 use crate::team::Team;
 use serde::{Deserialize, Serialize};
@@ -113,4 +113,17 @@ pub struct World {
     /// How the run ended, once it has.
     #[serde(default)]
     pub outcome: Option<crate::outcome::Outcome>,
+}
+
+impl World {
+    /// The free attackers (ids, ascending) now outside the defenders' sensing zone: held off out of
+    /// sight, where no team can see them to close a net on them (the paper's zone `Z_d`, §II).
+    pub fn free_out_of_sight(&self) -> Vec<usize> {
+        let zone = self.perception.zone();
+        self.fates
+            .iter()
+            .filter(|f| f.fate == Fate::Free && !zone.contains(self.attackers[f.id].position_m))
+            .map(|f| f.id)
+            .collect()
+    }
 }

@@ -395,6 +395,27 @@ fn evading_swarms_not_yet_herded_are_held_off_with_every_invariant_held() {
     }
 }
 
+/// `World::free_out_of_sight` lists exactly the free attackers outside the sensing zone (a ball of
+/// `defenders.sensing_radius_m` around `P`'s centre): in the bundled `evade` one of the five free
+/// attackers ends out of sight.
+#[test]
+fn the_free_attackers_out_of_sight_are_the_free_ones_outside_the_sensing_zone() {
+    let scenario = adversarial("evade");
+    let (centre_m, radius_m) = (
+        Vec3::from_array(scenario.config.protected_area.centre_m),
+        scenario.config.defenders.sensing_radius_m,
+    );
+    let mut mission = Mission::new(scenario).expect("mission");
+    mission.run(|_, _| {});
+    let w = &mission.world;
+    let beyond: Vec<usize> = (0..w.attackers.len())
+        .filter(|&i| w.fates[i].fate == Fate::Free && w.attackers[i].position_m.distance(centre_m) > radius_m)
+        .collect();
+    assert_eq!(w.free_out_of_sight(), beyond);
+    let free = w.fates.iter().filter(|f| f.fate == Fate::Free).count();
+    assert!(!beyond.is_empty() && beyond.len() < free, "beyond {beyond:?} of {free} free");
+}
+
 /// Every `team_disbanded` says why, and every reason comes out of a bundled run: the evading swarms
 /// (`evade`, `altitude`) give the first evasion, clusters gone, outgrown and left unserved, and an
 /// empty closed net; `two-defenders-lost` a defender lost before its net closed. A cluster said to

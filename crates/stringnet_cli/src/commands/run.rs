@@ -160,8 +160,9 @@ pub fn finish_run(
     print_stdout(&format!("wrote {}", dir.display()))
 }
 
-/// The one-line result: outcome, time, the fates that are not `herded`, Condition 1 violations,
-/// warnings, contacts and the closest approach to `P`.
+/// The one-line result: outcome, time, the fates that are not `herded` (and which free attackers
+/// are beyond the sensing zone), Condition 1 violations, warnings, contacts and the closest
+/// approach to `P`.
 pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> String {
     let w = &mission.world;
     let fates_of = |fate: Fate| -> Vec<String> {
@@ -170,8 +171,16 @@ pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> Str
     let mut not_herded = Vec::new();
     for fate in [Fate::Breached, Fate::Free] {
         let ids = fates_of(fate);
+        let out_of_sight = if fate == Fate::Free { w.free_out_of_sight() } else { Vec::new() };
+        let beyond = match out_of_sight.len() {
+            0 => String::new(),
+            n => {
+                let ids: Vec<String> = out_of_sight.iter().map(usize::to_string).collect();
+                format!("; {n} beyond the sensing zone: {}", ids.join(", "))
+            }
+        };
         if !ids.is_empty() {
-            not_herded.push(format!("{} {} ({})", ids.len(), fate.as_str(), ids.join(", ")));
+            not_herded.push(format!("{} {} ({}{beyond})", ids.len(), fate.as_str(), ids.join(", ")));
         }
     }
     let fates =

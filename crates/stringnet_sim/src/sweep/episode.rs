@@ -72,6 +72,8 @@ pub struct MissionResults {
     pub attackers_breached: usize,
     /// Attackers still `free` when the run ended.
     pub attackers_free: usize,
+    /// Of those, the ones outside the defenders' sensing zone (`World::free_out_of_sight`).
+    pub attackers_out_of_sight: usize,
     /// Closest approach of any attacker to `P`'s surface [m].
     pub min_attacker_gap_to_p_m: f64,
     /// Longest attached edge seen [m].
@@ -116,6 +118,7 @@ pub fn mission_results(mission: &Mission) -> MissionResults {
         attackers_herded: with_fate(Fate::Herded),
         attackers_breached: with_fate(Fate::Breached),
         attackers_free: with_fate(Fate::Free),
+        attackers_out_of_sight: w.free_out_of_sight().len(),
         min_attacker_gap_to_p_m: w.metrics.min_attacker_gap_to_p_m,
         max_attached_edge_m: w.metrics.max_attached_edge_m,
         net_contacts: w.metrics.net_contacts,
