@@ -1,7 +1,8 @@
 //! `stringnet sweep` and `stringnet merge` end to end on a short scenario (t_max = 6 s): shards
 //! merged equal the unsharded table, thread counts do not change results, resume after a torn
 //! write or a killed process neither loses nor repeats an episode, merge rejects incomplete and
-//! overlapping shards, and a bad sweep file is exit 2 naming the field.
+//! overlapping shards and shards of another binary's columns, and a bad sweep file is exit 2
+//! naming the field.
 
 mod common;
 
@@ -100,6 +101,15 @@ fn shards_merged_equal_the_unsharded_sweep_for_any_thread_count() {
     assert_input_error(
         &["merge", path_str(&shards[0]), path_str(&shards[2]), "--out", path_str(&o2)],
         "shard 2/3 is missing",
+    );
+    // A shard whose table has another binary's columns (one column fewer) is refused.
+    let table = std::fs::read_to_string(shards[1].join("results.csv")).unwrap();
+    let older = table.replacen(",attackers_out_of_sight", "", 1);
+    assert_ne!(older, table);
+    std::fs::write(shards[1].join("results.csv"), older).unwrap();
+    assert_input_error(
+        &["merge", path_str(&shards[0]), path_str(&shards[1]), path_str(&shards[2]), "--out", path_str(&o2)],
+        "its columns are not this binary's",
     );
     std::fs::remove_file(shards[1].join("results.csv")).unwrap();
     assert_input_error(
@@ -238,7 +248,7 @@ fn a_bad_sweep_file_is_exit_2_naming_the_field_and_writes_nothing() {
     std::fs::create_dir_all(&forged).unwrap();
     std::fs::write(
         forged.join("sweep.json"),
-        r#"{"format":"stringnet-sweep-1","scenario":"short","scenario_fnv":"0","sweep_fnv":"0","sweep_seed":5,"episodes":12,"shard_index":0,"shard_count":2}"#,
+        r#"{"format":"stringnet-sweep-2","scenario":"short","scenario_fnv":"0","sweep_fnv":"0","sweep_seed":5,"episodes":12,"shard_index":0,"shard_count":2}"#,
     )
     .unwrap();
     assert_input_error(&["merge", path_str(&forged), "--out", path_str(&out)], "shard_index = 0");

@@ -292,11 +292,12 @@ pub enum DisbandReason {
 }
 
 /// Why `team`, not kept by a re-allocation, is disbanded: `reform_all` when every team that had
-/// not committed is re-formed; `was_incumbent` when it would have gone on ([`incumbent`]).
+/// not committed is re-formed. A team that has not committed whose cluster is still tracked within
+/// its design is an incumbent ([`incumbent`]); it is disbanded only when keeping the incumbents left
+/// a cluster without a team.
 pub fn disband_reason(
     team: &Team,
     defence: &DefenceState,
-    was_incumbent: bool,
     reform_all: Option<DisbandReason>,
 ) -> DisbandReason {
     if team.herds_nothing() {
@@ -306,7 +307,6 @@ pub fn disband_reason(
         return reason;
     }
     match team.cluster.and_then(|c| defence.cluster(c)) {
-        _ if was_incumbent => DisbandReason::ClusterUnserved,
         None => DisbandReason::ClusterGone,
         Some(c) if c.radius_m > team.design.swarm_radius_m => DisbandReason::ClusterOutgrown,
         Some(_) => DisbandReason::ClusterUnserved,

@@ -130,8 +130,9 @@ pub enum Event {
         t_s: f64,
         /// The team.
         team: TeamId,
-        /// Why.
-        reason: DisbandReason,
+        /// Why (`None` only in a checkpoint written before the reason was recorded).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        reason: Option<DisbandReason>,
     },
     /// The closed net would not hold every member of its cluster: the sphere morphs back to the
     /// hemisphere and the team seeks again.
@@ -733,7 +734,7 @@ impl Mission {
         for k in 0..self.world.teams.len() {
             let t = &mut self.world.teams[k];
             if t.is_active() && !keep[k] && !kept[k] {
-                let reason = disband_reason(t, &self.world.defence, incumbents[k], reform_all);
+                let reason = Some(disband_reason(t, &self.world.defence, reform_all));
                 t.detach_net(t_s, events);
                 t.last_centre = Some(phases::centre(t));
                 t.members.clear();

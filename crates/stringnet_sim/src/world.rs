@@ -117,13 +117,18 @@ pub struct World {
 
 impl World {
     /// The free attackers (ids, ascending) now outside the defenders' sensing zone: held off out of
-    /// sight, where no team can see them to close a net on them (the paper's zone `Z_d`, §II).
+    /// sight, where no team can see them to close a net on them (the paper's zone `Z_d`, §II). An
+    /// attacker whose position is not finite is in none.
     pub fn free_out_of_sight(&self) -> Vec<usize> {
         let zone = self.perception.zone();
-        self.fates
+        self.attackers
             .iter()
-            .filter(|f| f.fate == Fate::Free && !zone.contains(self.attackers[f.id].position_m))
-            .map(|f| f.id)
+            .zip(&self.fates)
+            .enumerate()
+            .filter(|(_, (a, f))| {
+                f.fate == Fate::Free && a.position_m.is_finite() && !zone.contains(a.position_m)
+            })
+            .map(|(i, _)| i)
             .collect()
     }
 }

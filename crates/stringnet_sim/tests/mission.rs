@@ -418,9 +418,12 @@ fn the_free_attackers_out_of_sight_are_the_free_ones_outside_the_sensing_zone() 
 
 /// Every `team_disbanded` says why, and every reason comes out of a bundled run: the evading swarms
 /// (`evade`, `altitude`) give the first evasion, clusters gone, outgrown and left unserved, and an
-/// empty closed net; `two-defenders-lost` a defender lost before its net closed. A cluster said to
-/// be gone is no longer tracked, one said to be outgrown is wider than its team's design, and an
-/// empty net's team herded nothing.
+/// empty closed net; `two-defenders-lost` a defender lost before its net closed. Each is checked
+/// against the state: a cluster said to be gone is no longer tracked, one outgrown is wider than its
+/// team's design, one left unserved still fits it; an empty net's team herded nothing the step
+/// before; a defender lost comes in the same step as its `defender_lost`; and the evasion is noted
+/// once per run, so its disbandings share one time. A `team_disbanded` of an older checkpoint,
+/// without a reason, still loads.
 #[test]
 fn every_disband_reason_comes_out_of_a_bundled_run_and_holds() {
     let mut seen: Vec<DisbandReason> = Vec::new();
@@ -429,31 +432,26 @@ fn every_disband_reason_comes_out_of_a_bundled_run_and_holds() {
     {
         let mut mission = Mission::new(scenario).expect("mission");
         let mut herding_nothing: Vec<bool> = Vec::new();
+        let mut evasion_at_s: Option<f64> = None;
         mission.run(|m, report| {
+            let lost_now = report.events.iter().any(|e| matches!(e, Event::DefenderLost { .. }));
             for e in &report.events {
                 let Event::TeamDisbanded { t_s, team, reason } = e else { continue };
+                let reason = reason.expect("a new run records every reason");
                 let t = &m.world.teams[team.0];
                 let cluster = t.cluster.and_then(|c| m.world.defence.cluster(c));
-                match reason {
-                    DisbandReason::ClusterGone => {
-                        assert!(cluster.is_none(), "t = {t_s}: team {} {reason:?}", team.0)
-                    }
-                    DisbandReason::ClusterOutgrown => assert!(
-                        cluster.is_some_and(|c| c.radius_m > t.design.swarm_radius_m),
-                        "t = {t_s}: team {} {reason:?}",
-                        team.0
-                    ),
-                    DisbandReason::EmptyNet => {
-                        assert!(
-                            herding_nothing.get(team.0).copied().unwrap_or(false),
-                            "t = {t_s}: team {}",
-                            team.0
-                        )
-                    }
-                    _ => {}
-                }
-                if !seen.contains(reason) {
-                    seen.push(*reason);
+                let fits = cluster.map(|c| c.radius_m <= t.design.swarm_radius_m);
+                let holds = match reason {
+                    DisbandReason::ClusterGone => cluster.is_none(),
+                    DisbandReason::ClusterOutgrown => fits == Some(false),
+                    DisbandReason::ClusterUnserved => fits == Some(true),
+                    DisbandReason::EmptyNet => herding_nothing.get(team.0).copied().unwrap_or(false),
+                    DisbandReason::DefenderLost => lost_now,
+                    DisbandReason::Evasion => *evasion_at_s.get_or_insert(*t_s) == *t_s,
+                };
+                assert!(holds, "t = {t_s}: team {} disbanded for {reason:?}", team.0);
+                if !seen.contains(&reason) {
+                    seen.push(reason);
                 }
             }
             herding_nothing = m.world.teams.iter().map(|t| t.herds_nothing()).collect();
@@ -463,6 +461,8 @@ fn every_disband_reason_comes_out_of_a_bundled_run_and_holds() {
     for reason in [EmptyNet, Evasion, DefenderLost, ClusterGone, ClusterOutgrown, ClusterUnserved] {
         assert!(seen.contains(&reason), "{reason:?} never came out; seen {seen:?}");
     }
+    let old: Event = serde_json::from_str(r#"{"kind":"team_disbanded","t_s":56.0,"team":0}"#).expect("loads");
+    assert!(matches!(old, Event::TeamDisbanded { reason: None, .. }));
 }
 
 /// An evading swarm met head-on (the adversarial table's `evade`/`head-on` row) is herded by teams

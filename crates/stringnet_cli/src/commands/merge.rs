@@ -1,8 +1,8 @@
 //! `stringnet merge DIR… --out DIR [--report]`: joins the finished shards of one sweep into the
 //! table an unsharded sweep writes (`results.csv`, `summary.json`, `sweep.json`, `scenario.toml`,
 //! `sweep.toml`). The shards must be of the same sweep (manifests equal but for the shard),
-//! complete (each has its `results.csv` holding exactly its episodes) and disjoint, and together
-//! cover every shard 1..M.
+//! complete (each has its `results.csv` holding exactly its episodes, in this binary's columns)
+//! and disjoint, and together cover every shard 1..M.
 
 use crate::InputError;
 use crate::commands::sweep::outputs::{Manifest, finish_table, read_manifest};
@@ -12,6 +12,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use stringnet_sim::scenario::ScenarioConfig;
 use stringnet_sim::sweep::Shard;
+use stringnet_sim::sweep::table::HEADER;
 
 /// Arguments of `stringnet merge`.
 #[derive(Debug, clap::Args)]
@@ -74,6 +75,14 @@ pub fn run(args: &Args) -> Result<()> {
                 m.shard_count
             ))
         })?;
+        if text.lines().next() != Some(HEADER) {
+            return Err(InputError(format!(
+                "{}: its columns are not this binary's (format {}; run the shard again with this binary)",
+                results.display(),
+                m.format
+            ))
+            .into());
+        }
         let expected = m.shard().episodes(m.episodes);
         let mut count = 0;
         for line in text.lines().skip(1) {

@@ -276,6 +276,10 @@ fn mark(f: &Field<'_>) -> Result<Mark, InputError> {
             text("length_m")?.unwrap_or_default()
         ),
         "warning" => text("message")?.unwrap_or_default(),
+        "team_disbanded" => match text("reason")? {
+            Some(reason) => format!("team disbanded ({})", reason.replace('_', " ")),
+            None => String::from("team disbanded"),
+        },
         "finished" => format!("finished: {}", text("outcome")?.unwrap_or_default()),
         other => other.replace('_', " "),
     };

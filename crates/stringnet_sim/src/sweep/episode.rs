@@ -204,6 +204,20 @@ mod tests {
     }
 
     #[test]
+    fn a_row_has_every_column_of_the_header_in_its_place() {
+        use crate::sweep::table::{HEADER, column, csv_row, split_csv};
+        let row = run_episode(&short_base(), &SweepSpec::default(), 1, 0);
+        let fields = split_csv(&csv_row(&row));
+        assert_eq!(fields.len(), HEADER.split(',').count());
+        let r = row.results.as_ref().unwrap_or_else(|| panic!("no results"));
+        let at = |name: &str| column(name).map(|k| fields[k].clone()).unwrap_or_default();
+        assert_eq!(at("steps"), r.steps.to_string());
+        assert_eq!(at("attackers_free"), r.attackers_free.to_string());
+        assert_eq!(at("attackers_out_of_sight"), r.attackers_out_of_sight.to_string());
+        assert_eq!(at("min_attacker_gap_to_p_m"), r.min_attacker_gap_to_p_m.to_string());
+    }
+
+    #[test]
     fn a_draw_the_validator_rejects_is_a_rejected_row_with_the_field() {
         // A start distance inside P is rejected by the scenario validator.
         let spec = SweepSpec { distance: DistanceDist::Range([1.0, 1.0]), ..SweepSpec::default() };

@@ -19,7 +19,9 @@ use stringnet_sim::sweep::{Shard, Summary, SweepSpec, summarise};
 pub const JOURNAL: &str = "journal.tsv";
 /// The manifest's file name.
 pub const MANIFEST: &str = "sweep.json";
-const FORMAT: &str = "stringnet-sweep-1";
+/// The format tag, bumped whenever `results.csv`'s columns change, so that `--resume` never appends
+/// rows of one layout to another (2: `attackers_out_of_sight`).
+const FORMAT: &str = "stringnet-sweep-2";
 
 /// What a sweep directory holds: equal manifests (but for the shard) mean the same sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
