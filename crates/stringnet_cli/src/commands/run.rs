@@ -168,16 +168,15 @@ pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> Str
     let fates_of = |fate: Fate| -> Vec<String> {
         w.fates.iter().filter(|f| f.fate == fate).map(|f| f.id.to_string()).collect()
     };
+    let out_of_sight: Vec<String> = w.free_out_of_sight().iter().map(usize::to_string).collect();
     let mut not_herded = Vec::new();
     for fate in [Fate::Breached, Fate::Free] {
         let ids = fates_of(fate);
-        let out_of_sight = if fate == Fate::Free { w.free_out_of_sight() } else { Vec::new() };
         let beyond = match out_of_sight.len() {
-            0 => String::new(),
-            n => {
-                let ids: Vec<String> = out_of_sight.iter().map(usize::to_string).collect();
-                format!("; {n} beyond the sensing zone: {}", ids.join(", "))
+            n if n > 0 && fate == Fate::Free => {
+                format!("; {n} beyond the sensing zone: {}", out_of_sight.join(", "))
             }
+            _ => String::new(),
         };
         if !ids.is_empty() {
             not_herded.push(format!("{} {} ({}{beyond})", ids.len(), fate.as_str(), ids.join(", ")));
