@@ -58,19 +58,19 @@ fn run_writes_every_output_and_is_deterministic() {
 }
 
 /// A free attacker held off beyond the defenders' sensing zone is named as such in the one-line
-/// result and in `summary.json` (`free_out_of_sight`): in the bundled `evade`, attacker 3 ends
-/// out of sight, the other free ones in sight.
+/// result and in `summary.json` (`free_out_of_sight`): in the bundled `altitude`, the four free
+/// attackers end out of sight above the zone.
 #[test]
 fn free_attackers_beyond_the_sensing_zone_are_named_in_the_result_line_and_summary() {
     let dir = temp_dir("run-out-of-sight");
-    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/adversarial/evade.toml");
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/adversarial/altitude.toml");
     let out = stringnet(&["run", scenario, "--out", dir.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("5 free (0, 1, 2, 3, 5; 1 beyond the sensing zone: 3)"), "{stdout}");
+    assert!(stdout.contains("4 free (0, 3, 4, 5; 4 beyond the sensing zone: 0, 3, 4, 5)"), "{stdout}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["free_out_of_sight"], serde_json::json!([3]));
+    assert_eq!(summary["free_out_of_sight"], serde_json::json!([0, 3, 4, 5]));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

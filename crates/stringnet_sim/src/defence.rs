@@ -39,7 +39,7 @@ pub const PICKET_STANDOFF_M: f64 = 80.0;
 
 /// Beaters each team keeps out of its net once the swarm has shown it evades (at most; never
 /// below Algorithm 1's minimum for the team's cluster).
-pub const BEATERS_PER_TEAM: usize = 5;
+pub const BEATERS_PER_TEAM: usize = 4;
 
 /// Margin [m] by which the beaters put the centre of the defenders' bounding ball behind the rim
 /// of the cluster.
@@ -741,9 +741,9 @@ mod tests {
         let c = [cluster(0, (0..6).collect(), Vec3::new(-450.0, 100.0, 150.0), 25.0)];
         let o = allocate(&s, &c, &defenders(20), &[], &[], Vec3::ZERO, 16.8, rules(BEATERS_PER_TEAM))
             .expect("allocation");
-        assert_eq!(o.teams[0].design, TeamDesign { swarm_radius_m: 45.0, defenders: 20, beaters: 5 });
+        assert_eq!(o.teams[0].design, TeamDesign { swarm_radius_m: 45.0, defenders: 20, beaters: 4 });
         let g = TeamGeometry::new(&s, o.teams[0].design).expect("geometry").expect("a net");
-        assert_eq!(g.net_size, 15, "the net takes all but the beaters");
+        assert_eq!(g.net_size, 16, "the net takes all but the beaters");
         // Algorithm 1 needs 12 at ρ_ac = 45 m: with 13 defenders only one is left to beat.
         let o = allocate(&s, &c, &defenders(13), &[], &[], Vec3::ZERO, 16.8, rules(BEATERS_PER_TEAM))
             .expect("allocation");

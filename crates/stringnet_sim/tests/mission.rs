@@ -396,24 +396,28 @@ fn evading_swarms_not_yet_herded_are_held_off_with_every_invariant_held() {
 }
 
 /// `World::free_out_of_sight` lists exactly the free attackers outside the sensing zone (a ball of
-/// `defenders.sensing_radius_m` around `P`'s centre): in the bundled `evade` one of the five free
-/// attackers ends out of sight.
+/// `defenders.sensing_radius_m` around `P`'s centre): in the bundled `altitude` the free attackers
+/// end out of sight above it, in the bundled `evade` they end free in sight.
 #[test]
 fn the_free_attackers_out_of_sight_are_the_free_ones_outside_the_sensing_zone() {
-    let scenario = adversarial("evade");
-    let (centre_m, radius_m) = (
-        Vec3::from_array(scenario.config.protected_area.centre_m),
-        scenario.config.defenders.sensing_radius_m,
-    );
-    let mut mission = Mission::new(scenario).expect("mission");
-    mission.run(|_, _| {});
-    let w = &mission.world;
-    let beyond: Vec<usize> = (0..w.attackers.len())
-        .filter(|&i| w.fates[i].fate == Fate::Free && w.attackers[i].position_m.distance(centre_m) > radius_m)
-        .collect();
-    assert_eq!(w.free_out_of_sight(), beyond);
-    let free = w.fates.iter().filter(|f| f.fate == Fate::Free).count();
-    assert!(!beyond.is_empty() && beyond.len() < free, "beyond {beyond:?} of {free} free");
+    for (name, some_beyond) in [("altitude", true), ("evade", false)] {
+        let scenario = adversarial(name);
+        let (centre_m, radius_m) = (
+            Vec3::from_array(scenario.config.protected_area.centre_m),
+            scenario.config.defenders.sensing_radius_m,
+        );
+        let mut mission = Mission::new(scenario).expect("mission");
+        mission.run(|_, _| {});
+        let w = &mission.world;
+        let beyond: Vec<usize> = (0..w.attackers.len())
+            .filter(|&i| {
+                w.fates[i].fate == Fate::Free && w.attackers[i].position_m.distance(centre_m) > radius_m
+            })
+            .collect();
+        assert_eq!(w.free_out_of_sight(), beyond, "{name}");
+        let free = w.fates.iter().filter(|f| f.fate == Fate::Free).count();
+        assert!(free > 0 && beyond.is_empty() != some_beyond, "{name}: beyond {beyond:?} of {free} free");
+    }
 }
 
 /// Every `team_disbanded` says why, and every reason comes out of a bundled run: the evading swarms
@@ -465,14 +469,15 @@ fn every_disband_reason_comes_out_of_a_bundled_run_and_holds() {
     assert!(matches!(old, Event::TeamDisbanded { reason: None, .. }));
 }
 
-/// An evading swarm met head-on (the adversarial table's `evade`/`head-on` row) is herded by teams
+/// An evading swarm that starts close (the adversarial table's `evade`/`close-start` row) is herded by teams
 /// that go on through its splits (`docs/paper_map.md`, "Incumbent teams"): some team that has not
 /// committed is kept through a re-allocation, and some new team is formed from the reserves (the
 /// beaters) of a team that goes on, rather than every team being re-formed.
 #[test]
 fn an_evading_swarm_is_herded_by_teams_kept_through_its_splits() {
-    let scenario =
-        || Scenario::from_toml("evade-head-on", include_str!("data/evade-head-on.toml")).expect("valid");
+    let scenario = || {
+        Scenario::from_toml("evade-close-start", include_str!("data/evade-close-start.toml")).expect("valid")
+    };
     let c = run_checked_allowing(scenario(), &[STALL_WARNING, CARRIED_THROUGH]);
     assert!(c.violations.is_empty(), "invariants violated:\n{:?}", c.violations);
     assert_eq!(c.outcome, Outcome::Herded);
@@ -626,8 +631,8 @@ fn same_seed_gives_byte_identical_outputs() {
 /// A closed net that holds no attacker (closed on a cluster that had left the sensing zone, its
 /// estimate coasting on) frees its defenders at the next re-plan: the team is disbanded and its
 /// defenders re-allocated, instead of herding the empty net to the end (`docs/paper_map.md`,
-/// "Empty closed nets"). The scenario is the battery episode where a team closed on nothing at
-/// 394.8 s and herded the empty net for 205 s.
+/// "Empty closed nets"). The scenario is a battery episode where a team closes on nothing at
+/// 429.3 s (before the orphaning, such a net was herded empty to the end).
 #[test]
 fn a_closed_net_that_holds_nothing_frees_its_defenders_at_the_next_replan() {
     use stringnet_sim::defence::REPLAN_PERIOD_S;
