@@ -469,10 +469,10 @@ fn every_disband_reason_comes_out_of_a_bundled_run_and_holds() {
     assert!(matches!(old, Event::TeamDisbanded { reason: None, .. }));
 }
 
-/// An evading swarm that starts close (the adversarial table's `evade`/`close-start` row) is herded by teams
-/// that go on through its splits (`docs/paper_map.md`, "Incumbent teams"): some team that has not
-/// committed is kept through a re-allocation, and some new team is formed from the reserves (the
-/// beaters) of a team that goes on, rather than every team being re-formed.
+/// An evading swarm that starts close (the adversarial table's `evade`/`close-start` row) is
+/// herded by teams that go on through its splits (`docs/paper_map.md`, "Incumbent teams"): some
+/// team that has not committed is kept through a re-allocation, and some new team is formed from
+/// the reserves (the beaters) of a team that goes on, rather than every team being re-formed.
 #[test]
 fn an_evading_swarm_is_herded_by_teams_kept_through_its_splits() {
     let scenario = || {
