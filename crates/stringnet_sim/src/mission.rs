@@ -304,7 +304,6 @@ impl Mission {
             estimate: estimate.unwrap_or(SwarmEstimate {
                 centre_m: derived.protected_centre_m,
                 velocity_mps: Vec3::ZERO,
-                spread_m: 0.0,
                 count: 0,
             }),
             remesh_pending: false,
@@ -329,7 +328,6 @@ impl Mission {
             estimate: estimate.unwrap_or(SwarmEstimate {
                 centre_m: derived.protected_centre_m,
                 velocity_mps: Vec3::ZERO,
-                spread_m: 0.0,
                 count: 0,
             }),
             metrics: Metrics::default(),
@@ -843,13 +841,9 @@ impl Mission {
         let t_s = self.world.t_s;
         let id = TeamId(self.world.teams.len());
         let n = geometry.net_size;
-        let estimate =
-            self.world.defence.cluster(order.cluster).map_or(self.world.estimate, |c| SwarmEstimate {
-                centre_m: c.centroid_m,
-                velocity_mps: Vec3::ZERO,
-                spread_m: c.radius_m,
-                count: c.members.len(),
-            });
+        let estimate = self.world.defence.cluster(order.cluster).map_or(self.world.estimate, |c| {
+            SwarmEstimate { centre_m: c.centroid_m, velocity_mps: Vec3::ZERO, count: c.members.len() }
+        });
         events.push(Event::TeamFormed {
             t_s,
             team: id,

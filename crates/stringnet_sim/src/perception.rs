@@ -89,8 +89,6 @@ pub struct SwarmEstimate {
     pub centre_m: Vec3,
     /// Mean velocity `v_ac` [m/s; world].
     pub velocity_mps: Vec3,
-    /// Largest distance of a perceived attacker from `r_ac` [m].
-    pub spread_m: f64,
     /// How many attackers were perceived.
     pub count: usize,
 }
@@ -143,7 +141,7 @@ impl Perception {
     }
 }
 
-/// Centre of mass, mean velocity and spread of the perceived attackers; `None` when none is
+/// Centre of mass and mean velocity of the perceived attackers; `None` when none is
 /// perceived.
 ///
 /// ```
@@ -154,7 +152,7 @@ impl Perception {
 ///     SensedAttacker { id: 3, position_m: Vec3::new(3.0, 0.0, 0.0), velocity_mps: Vec3::Y },
 /// ];
 /// let e = swarm_estimate(&s).unwrap();
-/// assert_eq!((e.centre_m, e.velocity_mps, e.spread_m, e.count), (Vec3::X, Vec3::new(0.5, 0.5, 0.0), 2.0, 2));
+/// assert_eq!((e.centre_m, e.velocity_mps, e.count), (Vec3::X, Vec3::new(0.5, 0.5, 0.0), 2));
 /// assert!(swarm_estimate(&[]).is_none());
 /// ```
 pub fn swarm_estimate(sensed: &[SensedAttacker]) -> Option<SwarmEstimate> {
@@ -164,8 +162,7 @@ pub fn swarm_estimate(sensed: &[SensedAttacker]) -> Option<SwarmEstimate> {
     let n = sensed.len() as f64;
     let centre_m = sensed.iter().map(|s| s.position_m).sum::<Vec3>() / n;
     let velocity_mps = sensed.iter().map(|s| s.velocity_mps).sum::<Vec3>() / n;
-    let spread_m = sensed.iter().map(|s| s.position_m.distance(centre_m)).fold(0.0, f64::max);
-    Some(SwarmEstimate { centre_m, velocity_mps, spread_m, count: sensed.len() })
+    Some(SwarmEstimate { centre_m, velocity_mps, count: sensed.len() })
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 
 use stringnet_math::Vec3;
 use stringnet_math::avoidance::DEFENDER_MIN_SEPARATION_M;
+use stringnet_math::enclosing_ball::min_enclosing_ball;
 use stringnet_math::geometry::{point_crosses_moving_triangle, point_inside_closed_net};
 use stringnet_sim::defence::DisbandReason;
 use stringnet_sim::mission::{Event, Mission, Outcome};
@@ -380,28 +381,55 @@ fn assert_adversarial_herded(name: &str) -> Mission {
     mission
 }
 
-/// The evading swarms of the bundled scenarios that the defence does not herd yet (`evade`, and
-/// `altitude` since the incumbents' reserves are released; `docs/paper_map.md`, "Adversarial
-/// table") are held off: no attacker reaches `P` or gets through a net, every bound and Condition 1
-/// held (with the known limitation [`CARRIED_THROUGH`] of several nets in `S`, as for every
-/// multi-team run).
+/// The evading swarm of the bundled scenarios that the defence does not herd yet (`altitude`,
+/// since the incumbents' reserves are released: it climbs out of the sensing zone;
+/// `docs/paper_map.md`, "Adversarial table") is held off: no attacker reaches `P` or gets through a
+/// net, every bound and Condition 1 held (with the known limitation [`CARRIED_THROUGH`] of several
+/// nets in `S`, as for every multi-team run).
 #[test]
-fn evading_swarms_not_yet_herded_are_held_off_with_every_invariant_held() {
-    for name in ["evade", "altitude"] {
-        let c = run_checked_allowing(adversarial(name), &[STALL_WARNING, CARRIED_THROUGH]);
-        assert!(c.violations.is_empty(), "{name}: invariants violated:\n{:?}", c.violations);
-        assert_eq!(c.outcome, Outcome::Timeout, "{name}");
-        assert!(c.min_gap_to_p_m > 0.0, "{name}");
-    }
+fn an_evading_swarm_not_yet_herded_is_held_off_with_every_invariant_held() {
+    let c = run_checked_allowing(adversarial("altitude"), &[STALL_WARNING, CARRIED_THROUGH]);
+    assert!(c.violations.is_empty(), "invariants violated:\n{:?}", c.violations);
+    assert_eq!(c.outcome, Outcome::Timeout);
+    assert!(c.min_gap_to_p_m > 0.0);
+}
+
+/// The bundled `evade` is herded with every invariant held, and one of its nets closes on a part
+/// of the swarm whose farthest member is more than the team's design radius from the members' mean
+/// while their smallest enclosing ball fits it: the close test measures a cluster's spread as the
+/// clustering does (`docs/paper_map.md`, "The close test's spread"). With the farthest member's
+/// distance that net reopened, the part escaped and the run timed out.
+#[test]
+fn an_evading_swarm_is_herded_by_a_net_closed_on_a_trailing_part() {
+    assert_adversarial_herded("evade");
+    let mut mission = Mission::new(adversarial("evade")).expect("mission");
+    let mut trailing_closes = 0;
+    mission.run(|m, report| {
+        for e in &report.events {
+            let Event::PhaseChanged { team, to: PhaseName::Herding, .. } = e else { continue };
+            let t = &m.world.teams[team.0];
+            let held: Vec<Vec3> = t.enclosed.iter().map(|&i| m.world.attackers[i].position_m).collect();
+            let mean_m = held.iter().copied().sum::<Vec3>() / held.len() as f64;
+            let farthest_m = held.iter().map(|p| p.distance(mean_m)).fold(0.0, f64::max);
+            let ball = min_enclosing_ball(&held).expect("a net closes on some attacker");
+            let design_m = t.design.swarm_radius_m;
+            if farthest_m > design_m && ball.radius_m <= design_m {
+                trailing_closes += 1;
+            }
+        }
+    });
+    assert!(trailing_closes > 0, "no net closed on a trailing part: the test tests nothing");
 }
 
 /// `World::free_out_of_sight` lists exactly the free attackers outside the sensing zone (a ball of
-/// `defenders.sensing_radius_m` around `P`'s centre): in the bundled `altitude` the free attackers
-/// end out of sight above it, in the bundled `evade` they end free in sight.
+/// `defenders.sensing_radius_m` around `P`'s centre): the bundled `altitude` ends with its free
+/// attackers out of sight above it; stopped at 150 s, its free attackers are all in sight.
 #[test]
 fn the_free_attackers_out_of_sight_are_the_free_ones_outside_the_sensing_zone() {
-    for (name, some_beyond) in [("altitude", true), ("evade", false)] {
-        let scenario = adversarial(name);
+    let text = include_str!("../../../scenarios/adversarial/altitude.toml");
+    let early = text.replace("t_max_s = 600.0", "t_max_s = 150.0");
+    for (name, text, some_beyond) in [("altitude", text, true), ("altitude-150s", early.as_str(), false)] {
+        let scenario = Scenario::from_toml(name, text).expect("valid");
         let (centre_m, radius_m) = (
             Vec3::from_array(scenario.config.protected_area.centre_m),
             scenario.config.defenders.sensing_radius_m,

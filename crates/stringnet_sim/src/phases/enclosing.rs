@@ -11,6 +11,7 @@ use crate::perception::SensedAttacker;
 use crate::team::Team;
 use crate::tracking::Reference;
 use serde::{Deserialize, Serialize};
+use stringnet_math::enclosing_ball::min_enclosing_ball;
 use stringnet_math::geometry::point_inside_closed_net;
 use stringnet_math::{Quat, Vec3};
 
@@ -185,10 +186,16 @@ impl Enclosing {
 }
 
 /// The close test of the closed loop (`docs/paper_map.md`, "Closed-loop defence"): every sensed
-/// member of the team's cluster (and of its cluster when enclosing began) is inside the closed net that would attach now (at the members'
-/// positions), and the cluster's spread is within the radius the team is designed for.
+/// member of the team's cluster (and of its cluster when enclosing began) is inside the closed net
+/// that would attach now (at the members' positions), and the cluster's spread is within the radius
+/// the team is designed for. The spread is the radius of the members' smallest enclosing ball, the
+/// measure the clustering holds within ρ_ac (paper §II's connectivity ball), not the farthest
+/// member's distance from their mean, which a trailing member pushes past ρ_ac while the ball fits
+/// (`docs/paper_map.md`, "The close test's spread").
 pub fn holds_cluster(team: &Team, ctx: &PhaseContext<'_>) -> bool {
-    if ctx.estimate.spread_m > ctx.geometry.design.swarm_radius_m {
+    let positions_m: Vec<Vec3> = ctx.cluster_sensed.iter().map(|s| s.position_m).collect();
+    let spread_m = min_enclosing_ball(&positions_m).map_or(0.0, |b| b.radius_m);
+    if spread_m > ctx.geometry.design.swarm_radius_m {
         return false;
     }
     let closed = team.topology_of(&ctx.geometry.formations.closed_net);

@@ -233,12 +233,8 @@ mod tests {
             receding_near_since_s: None,
             unfold_start_s: None,
         };
-        let away = SwarmEstimate {
-            centre_m: Vec3::new(0.0, 0.0, 300.0),
-            velocity_mps: Vec3::Z * 6.0,
-            spread_m: 10.0,
-            count: 6,
-        };
+        let away =
+            SwarmEstimate { centre_m: Vec3::new(0.0, 0.0, 300.0), velocity_mps: Vec3::Z * 6.0, count: 6 };
         let toward = SwarmEstimate { velocity_mps: -Vec3::Z * 6.0, ..away };
         assert!(s.recedes(&away) && !s.recedes(&toward));
         s.receding_since_s = Some(10.0);
