@@ -131,4 +131,19 @@ impl World {
             .map(|(i, _)| i)
             .collect()
     }
+
+    /// The free attackers (ids, ascending) that a herding team's closed net holds: caught and on
+    /// their way to `S` (or held by a net guarding `P`), not yet herded. The other free ones are
+    /// outside every closed net.
+    pub fn free_in_closed_net(&self) -> Vec<usize> {
+        let mut held: Vec<usize> = self
+            .teams
+            .iter()
+            .filter(|t| !t.members.is_empty() && t.net.state == NetState::Closed)
+            .flat_map(|t| t.enclosed.iter().copied())
+            .filter(|&i| self.fates[i].fate == Fate::Free)
+            .collect();
+        held.sort_unstable();
+        held
+    }
 }

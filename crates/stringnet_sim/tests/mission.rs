@@ -448,6 +448,35 @@ fn the_free_attackers_out_of_sight_are_the_free_ones_outside_the_sensing_zone() 
     }
 }
 
+/// `World::free_in_closed_net` lists exactly the free attackers inside an attached closed net of a
+/// team (checked on the net's faces at the end): the bundled `evade` stopped at 500 s holds
+/// attacker 1 in the net that caught it at 329.4 s; the bundled `altitude` ends with no free
+/// attacker in a net.
+#[test]
+fn the_free_attackers_in_a_closed_net_are_the_free_ones_inside_one() {
+    let stopped = include_str!("../../../scenarios/adversarial/evade.toml")
+        .replace("t_max_s = 600.0", "t_max_s = 500.0");
+    let altitude = include_str!("../../../scenarios/adversarial/altitude.toml");
+    for (name, text, some_held) in [("evade-500s", stopped.as_str(), true), ("altitude", altitude, false)] {
+        let mut mission = Mission::new(Scenario::from_toml(name, text).expect("valid")).expect("mission");
+        mission.run(|_, _| {});
+        let w = &mission.world;
+        let corners: Vec<Vec3> = w.defenders.iter().map(|d| d.position_m).collect();
+        let in_a_net = |p: Vec3| {
+            w.teams.iter().any(|t| {
+                !t.members.is_empty()
+                    && t.net.state == NetState::Closed
+                    && point_inside_closed_net(p, &corners, &t.net.topology.faces)
+            })
+        };
+        let inside: Vec<usize> = (0..w.attackers.len())
+            .filter(|&i| w.fates[i].fate == Fate::Free && in_a_net(w.attackers[i].position_m))
+            .collect();
+        assert_eq!(w.free_in_closed_net(), inside, "{name}");
+        assert_eq!(!inside.is_empty(), some_held, "{name}: {inside:?}");
+    }
+}
+
 /// Every `team_disbanded` says why, and every reason comes out of a bundled run: the evading swarms
 /// (`evade`, `altitude`) give the first evasion, clusters gone, outgrown and left unserved, and an
 /// empty closed net; `two-defenders-lost` a defender lost before its net closed. Each is checked

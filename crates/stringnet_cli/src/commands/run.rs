@@ -161,25 +161,28 @@ pub fn finish_run(
 }
 
 /// The one-line result: outcome, time, the fates that are not `herded` (and which free attackers
-/// are beyond the sensing zone), Condition 1 violations, warnings, contacts and the closest
-/// approach to `P`.
+/// a closed net holds and which are beyond the sensing zone), Condition 1 violations, warnings,
+/// contacts and the closest approach to `P`.
 pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> String {
     let w = &mission.world;
     let fates_of = |fate: Fate| -> Vec<String> {
         w.fates.iter().filter(|f| f.fate == fate).map(|f| f.id.to_string()).collect()
     };
-    let out_of_sight: Vec<String> = w.free_out_of_sight().iter().map(usize::to_string).collect();
+    let listed = |what: &str, ids: Vec<usize>| match ids.len() {
+        0 => String::new(),
+        n => format!("; {n} {what}: {}", ids.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")),
+    };
     let mut not_herded = Vec::new();
     for fate in [Fate::Breached, Fate::Free] {
         let ids = fates_of(fate);
-        let beyond = match out_of_sight.len() {
-            n if n > 0 && fate == Fate::Free => {
-                format!("; {n} beyond the sensing zone: {}", out_of_sight.join(", "))
-            }
-            _ => String::new(),
+        let detail = if fate == Fate::Free {
+            listed("in a closed net", w.free_in_closed_net())
+                + &listed("beyond the sensing zone", w.free_out_of_sight())
+        } else {
+            String::new()
         };
         if !ids.is_empty() {
-            not_herded.push(format!("{} {} ({}{beyond})", ids.len(), fate.as_str(), ids.join(", ")));
+            not_herded.push(format!("{} {} ({}{detail})", ids.len(), fate.as_str(), ids.join(", ")));
         }
     }
     let fates =
