@@ -421,6 +421,33 @@ fn an_evading_swarm_is_herded_by_a_net_closed_on_a_trailing_part() {
     assert!(trailing_closes > 0, "no net closed on a trailing part: the test tests nothing");
 }
 
+/// A net designed for a part of the swarm closes on that part once every member is inside it and
+/// the part's smallest enclosing ball is within ρ_ac, also when that ball is wider than the radius
+/// the net was designed for: the close test's bound is ρ_ac, and whether the part fits the net is
+/// the insideness test's to say (`docs/paper_map.md`, "The close test's spread"). Every invariant
+/// holds. The fixture is the battery episode whose net, refused at 133.5 s before, re-sought.
+#[test]
+fn a_part_wider_than_its_nets_design_is_closed_on_once_every_member_is_inside() {
+    let scenario = || Scenario::from_toml("part-close", include_str!("data/part-close.toml")).expect("valid");
+    let c = run_checked_allowing(scenario(), &[STALL_WARNING, CARRIED_THROUGH]);
+    assert!(c.violations.is_empty(), "invariants violated:\n{:?}", c.violations);
+    let mut mission = Mission::new(scenario()).expect("mission");
+    let mut wider_closes = 0;
+    mission.run(|m, report| {
+        for e in &report.events {
+            let Event::PhaseChanged { team, to: PhaseName::Herding, .. } = e else { continue };
+            let t = &m.world.teams[team.0];
+            let held: Vec<Vec3> = t.enclosed.iter().map(|&i| m.world.attackers[i].position_m).collect();
+            // A net closed on a part out of sight holds nothing ("Empty closed nets").
+            let Some(ball) = min_enclosing_ball(&held) else { continue };
+            if ball.radius_m > t.design.swarm_radius_m {
+                wider_closes += 1;
+            }
+        }
+    });
+    assert!(wider_closes > 0, "no net closed on a part wider than its design: the test tests nothing");
+}
+
 /// `World::free_out_of_sight` lists exactly the free attackers outside the sensing zone (a ball of
 /// `defenders.sensing_radius_m` around `P`'s centre): the bundled `altitude` ends with its free
 /// attackers out of sight above it; stopped at 150 s, its free attackers are all in sight.
@@ -756,8 +783,8 @@ fn a_failed_close_morphs_back_to_the_hemisphere_with_condition_1_held() {
 }
 
 /// After a failed close and the morph back, the net unfolds from the hemisphere to the plane
-/// (`docs/paper_map.md`, "Re-seeking") with Condition 1 held. The scenario is the battery episode
-/// where the hemisphere went straight back to the plane and an edge grew to 86.2 m.
+/// (`docs/paper_map.md`, "Re-seeking") with Condition 1 held. The scenario is a battery episode
+/// where, going straight from the hemisphere back to the plane, an edge grows to 87.2 m.
 #[test]
 fn a_net_seeking_again_unfolds_to_the_plane_with_condition_1_held() {
     let text = include_str!("data/unfold.toml");

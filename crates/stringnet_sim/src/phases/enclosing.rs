@@ -187,15 +187,17 @@ impl Enclosing {
 
 /// The close test of the closed loop (`docs/paper_map.md`, "Closed-loop defence"): every sensed
 /// member of the team's cluster (and of its cluster when enclosing began) is inside the closed net
-/// that would attach now (at the members' positions), and the cluster's spread is within the radius
-/// the team is designed for. The spread is the radius of the members' smallest enclosing ball, the
-/// measure the clustering holds within ρ_ac (paper §II's connectivity ball), not the farthest
-/// member's distance from their mean, which a trailing member pushes past ρ_ac while the ball fits
-/// (`docs/paper_map.md`, "The close test's spread").
+/// that would attach now (at the members' positions), and the cluster's spread is within ρ_ac
+/// (SPEC's close test; paper §II's connectivity ball). The spread is the radius of the members'
+/// smallest enclosing ball, the measure the clustering holds within ρ_ac, not the farthest
+/// member's distance from their mean, which a trailing member pushes past ρ_ac while the ball
+/// fits; and the bound is ρ_ac, not the smaller radius a part of the swarm's net is designed for:
+/// whether the part fits that net is the insideness test's to say (`docs/paper_map.md`, "The close
+/// test's spread").
 pub fn holds_cluster(team: &Team, ctx: &PhaseContext<'_>) -> bool {
     let positions_m: Vec<Vec3> = ctx.cluster_sensed.iter().map(|s| s.position_m).collect();
     let spread_m = min_enclosing_ball(&positions_m).map_or(0.0, |b| b.radius_m);
-    if spread_m > ctx.geometry.design.swarm_radius_m {
+    if spread_m > ctx.scenario.config.stringnet.swarm_radius_m {
         return false;
     }
     let closed = team.topology_of(&ctx.geometry.formations.closed_net);
