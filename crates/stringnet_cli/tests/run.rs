@@ -76,26 +76,26 @@ fn free_attackers_beyond_the_sensing_zone_are_named_in_the_result_line_and_summa
 }
 
 /// A free attacker that a herding team's closed net holds is named as such in the one-line result
-/// and in `summary.json` (`free_in_closed_net`): the bundled `evade` stopped at 500 s has attacker
-/// 1 caught (at 329.4 s) and on its way to `S`, the others herded.
+/// and in `summary.json` (`free_in_closed_net`): the bundled `evade` stopped at 400 s has attacker
+/// 3 in a closed net on its way to `S`, the others herded.
 #[test]
 fn free_attackers_in_a_closed_net_are_named_in_the_result_line_and_summary() {
     let dir = temp_dir("run-in-closed-net");
     let text = include_str!("../../../scenarios/adversarial/evade.toml")
-        .replace("t_max_s = 600.0", "t_max_s = 500.0");
-    let scenario = dir.join("evade-500s.toml");
+        .replace("t_max_s = 600.0", "t_max_s = 400.0");
+    let scenario = dir.join("evade-400s.toml");
     std::fs::write(&scenario, text).expect("scenario file");
     let out_dir = dir.join("out");
     let out = stringnet(&["run", scenario.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
-        stdout.contains("timeout at t = 500.0 s") && stdout.contains("1 free (1; 1 in a closed net: 1)"),
+        stdout.contains("timeout at t = 400.0 s") && stdout.contains("1 free (3; 1 in a closed net: 3)"),
         "{stdout}"
     );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["free_in_closed_net"], serde_json::json!([1]));
+    assert_eq!(summary["free_in_closed_net"], serde_json::json!([3]));
     assert_eq!(summary["free_out_of_sight"], serde_json::json!([]));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -259,15 +259,15 @@ pub fn cluster_params(scenario: &Scenario) -> Result<ClusterParams, ParamError> 
 }
 
 /// Whether `team` goes on through a re-allocation as it is (`docs/paper_map.md`, "Incumbent
-/// teams"): it is active, its net has not closed, and its cluster is still tracked with a radius its
-/// net is designed for. Re-forming such a team would only throw away its gathering or seeking.
+/// teams"): it is active, its net has not closed, and its cluster is still tracked. A cluster that
+/// grew wider than the radius the team's net is designed for (every cluster is within ρ_ac) keeps
+/// its team: whether the cluster still fits the net is the close test's to say
+/// ([`crate::phases::enclosing::holds_cluster`]). Re-forming such a team would only throw away its
+/// gathering or seeking.
 pub fn incumbent(team: &Team, defence: &DefenceState) -> bool {
     team.is_active()
         && !matches!(team.phase, Phase::Herding(_))
-        && team
-            .cluster
-            .and_then(|c| defence.cluster(c))
-            .is_some_and(|c| c.radius_m <= team.design.swarm_radius_m)
+        && team.cluster.and_then(|c| defence.cluster(c)).is_some()
 }
 
 /// Why a re-allocation disbanded a team (`team_disbanded`'s `reason`; `docs/paper_map.md`,
@@ -284,7 +284,9 @@ pub enum DisbandReason {
     DefenderLost,
     /// Its cluster is gone: merged into another one, or no longer tracked.
     ClusterGone,
-    /// Its cluster outgrew the radius its net is designed for.
+    /// Its cluster outgrew the radius its net is designed for. No longer given since a team goes on
+    /// while its cluster is tracked ([`incumbent`], 2026-12-25); kept so that the events and
+    /// checkpoints written before still load.
     ClusterOutgrown,
     /// It would have gone on, but keeping it (even with its reserves given up) left a cluster
     /// without a team, so the teams were re-formed.
@@ -292,9 +294,9 @@ pub enum DisbandReason {
 }
 
 /// Why `team`, not kept by a re-allocation, is disbanded: `reform_all` when every team that had
-/// not committed is re-formed. A team that has not committed whose cluster is still tracked within
-/// its design is an incumbent ([`incumbent`]); it is disbanded only when keeping the incumbents left
-/// a cluster without a team.
+/// not committed is re-formed. A team that has not committed whose cluster is still tracked is an
+/// incumbent ([`incumbent`]); it is disbanded only when keeping the incumbents left a cluster
+/// without a team.
 pub fn disband_reason(
     team: &Team,
     defence: &DefenceState,
@@ -308,7 +310,6 @@ pub fn disband_reason(
     }
     match team.cluster.and_then(|c| defence.cluster(c)) {
         None => DisbandReason::ClusterGone,
-        Some(c) if c.radius_m > team.design.swarm_radius_m => DisbandReason::ClusterOutgrown,
         Some(_) => DisbandReason::ClusterUnserved,
     }
 }

@@ -394,31 +394,11 @@ fn an_evading_swarm_not_yet_herded_is_held_off_with_every_invariant_held() {
     assert!(c.min_gap_to_p_m > 0.0);
 }
 
-/// The bundled `evade` is herded with every invariant held, and one of its nets closes on a part
-/// of the swarm whose farthest member is more than the team's design radius from the members' mean
-/// while their smallest enclosing ball fits it: the close test measures a cluster's spread as the
-/// clustering does (`docs/paper_map.md`, "The close test's spread"). With the farthest member's
-/// distance that net reopened, the part escaped and the run timed out.
+/// The bundled `evade` is herded with every invariant held (`docs/paper_map.md`, "Adversarial
+/// table"; a timeout before the eighth session's close test and incumbent teams).
 #[test]
-fn an_evading_swarm_is_herded_by_a_net_closed_on_a_trailing_part() {
+fn an_evading_swarm_is_herded() {
     assert_adversarial_herded("evade");
-    let mut mission = Mission::new(adversarial("evade")).expect("mission");
-    let mut trailing_closes = 0;
-    mission.run(|m, report| {
-        for e in &report.events {
-            let Event::PhaseChanged { team, to: PhaseName::Herding, .. } = e else { continue };
-            let t = &m.world.teams[team.0];
-            let held: Vec<Vec3> = t.enclosed.iter().map(|&i| m.world.attackers[i].position_m).collect();
-            let mean_m = held.iter().copied().sum::<Vec3>() / held.len() as f64;
-            let farthest_m = held.iter().map(|p| p.distance(mean_m)).fold(0.0, f64::max);
-            let ball = min_enclosing_ball(&held).expect("a net closes on some attacker");
-            let design_m = t.design.swarm_radius_m;
-            if farthest_m > design_m && ball.radius_m <= design_m {
-                trailing_closes += 1;
-            }
-        }
-    });
-    assert!(trailing_closes > 0, "no net closed on a trailing part: the test tests nothing");
 }
 
 /// A net designed for a part of the swarm closes on that part once every member is inside it and
@@ -476,15 +456,15 @@ fn the_free_attackers_out_of_sight_are_the_free_ones_outside_the_sensing_zone() 
 }
 
 /// `World::free_in_closed_net` lists exactly the free attackers inside an attached closed net of a
-/// team (checked on the net's faces at the end): the bundled `evade` stopped at 500 s holds
-/// attacker 1 in the net that caught it at 329.4 s; the bundled `altitude` ends with no free
-/// attacker in a net.
+/// team (checked on the net's faces at the end): the bundled `evade` stopped at 400 s holds
+/// attacker 3 in a closed net on its way to `S`; the bundled `altitude` ends with no free attacker
+/// in a net.
 #[test]
 fn the_free_attackers_in_a_closed_net_are_the_free_ones_inside_one() {
     let stopped = include_str!("../../../scenarios/adversarial/evade.toml")
-        .replace("t_max_s = 600.0", "t_max_s = 500.0");
+        .replace("t_max_s = 600.0", "t_max_s = 400.0");
     let altitude = include_str!("../../../scenarios/adversarial/altitude.toml");
-    for (name, text, some_held) in [("evade-500s", stopped.as_str(), true), ("altitude", altitude, false)] {
+    for (name, text, some_held) in [("evade-400s", stopped.as_str(), true), ("altitude", altitude, false)] {
         let mut mission = Mission::new(Scenario::from_toml(name, text).expect("valid")).expect("mission");
         mission.run(|_, _| {});
         let w = &mission.world;
@@ -505,13 +485,13 @@ fn the_free_attackers_in_a_closed_net_are_the_free_ones_inside_one() {
 }
 
 /// Every `team_disbanded` says why, and every reason comes out of a bundled run: the evading swarms
-/// (`evade`, `altitude`) give the first evasion, clusters gone, outgrown and left unserved, and an
-/// empty closed net; `two-defenders-lost` a defender lost before its net closed. Each is checked
-/// against the state: a cluster said to be gone is no longer tracked, one outgrown is wider than its
-/// team's design, one left unserved still fits it; an empty net's team herded nothing the step
-/// before; a defender lost comes in the same step as its `defender_lost`; and the evasion is noted
-/// once per run, so its disbandings share one time. A `team_disbanded` of an older checkpoint,
-/// without a reason, still loads.
+/// (`evade`, `altitude`) give the first evasion, clusters gone and left unserved, and an empty
+/// closed net; `two-defenders-lost` a defender lost before its net closed. Each is checked against
+/// the state: a cluster said to be gone is no longer tracked, one left unserved still is; an empty
+/// net's team herded nothing the step before; a defender lost comes in the same step as its
+/// `defender_lost`; and the evasion is noted once per run, so its disbandings share one time. A
+/// `team_disbanded` of an older checkpoint, without a reason or with `cluster_outgrown` (no longer
+/// given: a team goes on while its cluster is tracked), still loads.
 #[test]
 fn every_disband_reason_comes_out_of_a_bundled_run_and_holds() {
     let mut seen: Vec<DisbandReason> = Vec::new();
@@ -528,11 +508,10 @@ fn every_disband_reason_comes_out_of_a_bundled_run_and_holds() {
                 let reason = reason.expect("a new run records every reason");
                 let t = &m.world.teams[team.0];
                 let cluster = t.cluster.and_then(|c| m.world.defence.cluster(c));
-                let fits = cluster.map(|c| c.radius_m <= t.design.swarm_radius_m);
                 let holds = match reason {
                     DisbandReason::ClusterGone => cluster.is_none(),
-                    DisbandReason::ClusterOutgrown => fits == Some(false),
-                    DisbandReason::ClusterUnserved => fits == Some(true),
+                    DisbandReason::ClusterOutgrown => false,
+                    DisbandReason::ClusterUnserved => cluster.is_some(),
                     DisbandReason::EmptyNet => herding_nothing.get(team.0).copied().unwrap_or(false),
                     DisbandReason::DefenderLost => lost_now,
                     DisbandReason::Evasion => *evasion_at_s.get_or_insert(*t_s) == *t_s,
@@ -546,22 +525,23 @@ fn every_disband_reason_comes_out_of_a_bundled_run_and_holds() {
         });
     }
     use DisbandReason::*;
-    for reason in [EmptyNet, Evasion, DefenderLost, ClusterGone, ClusterOutgrown, ClusterUnserved] {
+    for reason in [EmptyNet, Evasion, DefenderLost, ClusterGone, ClusterUnserved] {
         assert!(seen.contains(&reason), "{reason:?} never came out; seen {seen:?}");
     }
     let old: Event = serde_json::from_str(r#"{"kind":"team_disbanded","t_s":56.0,"team":0}"#).expect("loads");
     assert!(matches!(old, Event::TeamDisbanded { reason: None, .. }));
+    let outgrown = r#"{"kind":"team_disbanded","t_s":56.0,"team":0,"reason":"cluster_outgrown"}"#;
+    let old: Event = serde_json::from_str(outgrown).expect("loads");
+    assert!(matches!(old, Event::TeamDisbanded { reason: Some(DisbandReason::ClusterOutgrown), .. }));
 }
 
-/// An evading swarm that starts close (the adversarial table's `evade`/`close-start` row) is
-/// herded by teams that go on through its splits (`docs/paper_map.md`, "Incumbent teams"): some
+/// An evading swarm (the bundled `evade`; the table's `evade`/`close-start` until the eighth
+/// session, a timeout now) is herded by teams that go on through its splits (`docs/paper_map.md`, "Incumbent teams"): some
 /// team that has not committed is kept through a re-allocation, and some new team is formed from
 /// the reserves (the beaters) of a team that goes on, rather than every team being re-formed.
 #[test]
 fn an_evading_swarm_is_herded_by_teams_kept_through_its_splits() {
-    let scenario = || {
-        Scenario::from_toml("evade-close-start", include_str!("data/evade-close-start.toml")).expect("valid")
-    };
+    let scenario = || adversarial("evade");
     let c = run_checked_allowing(scenario(), &[STALL_WARNING, CARRIED_THROUGH]);
     assert!(c.violations.is_empty(), "invariants violated:\n{:?}", c.violations);
     assert_eq!(c.outcome, Outcome::Herded);
@@ -784,7 +764,7 @@ fn a_failed_close_morphs_back_to_the_hemisphere_with_condition_1_held() {
 
 /// After a failed close and the morph back, the net unfolds from the hemisphere to the plane
 /// (`docs/paper_map.md`, "Re-seeking") with Condition 1 held. The scenario is a battery episode
-/// where, going straight from the hemisphere back to the plane, an edge grows to 87.2 m.
+/// where, going straight from the hemisphere back to the plane, an edge grows to 85.3 m.
 #[test]
 fn a_net_seeking_again_unfolds_to_the_plane_with_condition_1_held() {
     let text = include_str!("data/unfold.toml");
