@@ -10,6 +10,7 @@ use stringnet_math::geometry::{point_crosses_moving_triangle, point_inside_close
 use stringnet_sim::defence::DisbandReason;
 use stringnet_sim::mission::{Event, Mission, Outcome};
 use stringnet_sim::outcome::{AttackerFate, Fate};
+use stringnet_sim::phases::enclosing::CENTRE_SPEED_FACTOR;
 use stringnet_sim::phases::{Phase, PhaseName};
 use stringnet_sim::recorder::Recorder;
 use stringnet_sim::scenario::{BUNDLED, Scenario, load_scenario};
@@ -64,6 +65,9 @@ fn run_checked_allowing(scenario: Scenario, allowed: &[&str]) -> Checked {
     let mut prev_attackers: Vec<Vec3> = mission.world.attackers.iter().map(|a| a.position_m).collect();
     let mut prev_defenders: Vec<Vec3> = mission.world.defenders.iter().map(|d| d.position_m).collect();
     let mut prev_net_states: Vec<NetState> = mission.world.teams.iter().map(|t| t.net.state).collect();
+    // The enclosing centre of each team on the previous step, while it enclosed.
+    let mut prev_enclosing_centres: Vec<Option<Vec3>> = Vec::new();
+    let max_centre_step_m = CENTRE_SPEED_FACTOR * va * cfg.time.dt_s * (1.0 + 1e-9);
     let s_centre = Vec3::from_array(cfg.safe_area.centre_m);
     let mut contact_steps_before = 0;
     let mut last_contact_s = f64::NEG_INFINITY;
@@ -162,6 +166,13 @@ fn run_checked_allowing(scenario: Scenario, allowed: &[&str]) -> Checked {
             if team.members.iter().chain(&team.reserves).any(|&j| w.defence.lost[j]) {
                 fail(format!("team {k} keeps a lost defender"));
             }
+            // The enclosing slots never jump: their centre moves at most CENTRE_SPEED_FACTOR v̄_a.
+            if let (Phase::Enclosing(e), Some(Some(before))) = (&team.phase, prev_enclosing_centres.get(k)) {
+                let step_m = e.centre_m.distance(*before);
+                if step_m > max_centre_step_m {
+                    fail(format!("team {k}: enclosing centre moved {step_m:.3} m in one step"));
+                }
+            }
         }
         // Fates agree with the state: a herded attacker is in S and held by the team named.
         for (i, f) in w.fates.iter().enumerate() {
@@ -183,6 +194,14 @@ fn run_checked_allowing(scenario: Scenario, allowed: &[&str]) -> Checked {
         prev_attackers = w.attackers.iter().map(|a| a.position_m).collect();
         prev_defenders = corners;
         prev_net_states = w.teams.iter().map(|t| t.net.state).collect();
+        prev_enclosing_centres = w
+            .teams
+            .iter()
+            .map(|t| match &t.phase {
+                Phase::Enclosing(e) => Some(e.centre_m),
+                _ => None,
+            })
+            .collect();
     });
     let s = Vec3::from_array(cfg.safe_area.centre_m);
     Checked {
@@ -724,6 +743,43 @@ fn a_closed_net_that_holds_nothing_frees_its_defenders_at_the_next_replan() {
     assert!(
         longest_empty_s <= REPLAN_PERIOD_S + dt_s,
         "an empty closed net herded for {longest_empty_s:.2} s (at most one re-plan period)"
+    );
+}
+
+/// When a re-clustering changes who is in an enclosing team's cluster, the team's estimate jumps
+/// (28 m in one step in the fixture), but the enclosing centre follows it at most
+/// [`CENTRE_SPEED_FACTOR`] v̄_a fast (`docs/paper_map.md`, "Enclosing"), so the members keep up with
+/// their slots and Condition 1 holds; the swarm is herded with every invariant held. Before, the
+/// centre jumped with the estimate and an edge of the fixture's team 10 reached 86.5 m.
+#[test]
+fn an_enclosing_centre_does_not_jump_with_its_clusters_estimate() {
+    let scenario =
+        || Scenario::from_toml("centre-jump", include_str!("data/centre-jump.toml")).expect("valid");
+    let c = run_checked_allowing(scenario(), &[STALL_WARNING, CARRIED_THROUGH]);
+    assert!(c.violations.is_empty(), "invariants violated:\n{:?}", c.violations);
+    assert_eq!(c.outcome, Outcome::Herded);
+    let mut mission = Mission::new(scenario()).expect("mission");
+    let va = mission.scenario.attacker_limits.max_speed_mps();
+    let max_step_m = CENTRE_SPEED_FACTOR * va * mission.scenario.config.time.dt_s;
+    let mut previous: Vec<Option<Vec3>> = Vec::new();
+    let mut largest_jump_m: f64 = 0.0;
+    mission.run(|m, _| {
+        let estimates: Vec<Option<Vec3>> = m
+            .world
+            .teams
+            .iter()
+            .map(|t| matches!(t.phase, Phase::Enclosing(_)).then_some(t.estimate.centre_m))
+            .collect();
+        for (now, before) in estimates.iter().zip(&previous) {
+            if let (Some(a), Some(b)) = (now, before) {
+                largest_jump_m = largest_jump_m.max(a.distance(*b));
+            }
+        }
+        previous = estimates;
+    });
+    assert!(
+        largest_jump_m > 10.0 * max_step_m,
+        "no enclosing team's estimate jumped ({largest_jump_m:.2} m at most): the test tests nothing"
     );
 }
 

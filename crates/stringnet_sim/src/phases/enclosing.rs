@@ -15,6 +15,14 @@ use stringnet_math::enclosing_ball::min_enclosing_ball;
 use stringnet_math::geometry::point_inside_closed_net;
 use stringnet_math::{Quat, Vec3};
 
+/// The fastest the enclosing centre moves, as a multiple of the attackers' top speed v̄_a
+/// (`docs/paper_map.md`, "Enclosing"). No swarm's centre moves faster than v̄_a, so a faster change
+/// of the estimate is a change of who is in it (a part joining or leaving the cluster, or coming
+/// into sight), not motion; the slots must not jump with it, or the members lag them and stretch
+/// the net's edges past R̄_sb. The headroom above 1 lets the centre catch up with a swarm at full
+/// speed and with measurement noise (at the defaults, 9 m/s against v̄_d ≈ 10.25 m/s).
+pub const CENTRE_SPEED_FACTOR: f64 = 1.5;
+
 /// Enclosing state: the frozen attitude and the ratchet centre.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Enclosing {
@@ -84,11 +92,14 @@ impl Enclosing {
         })
     }
 
-    /// The ratchet centre follows the swarm estimate.
+    /// The ratchet centre follows the swarm estimate, at most [`CENTRE_SPEED_FACTOR`] v̄_a fast
+    /// (`docs/paper_map.md`, "Enclosing").
     pub fn steer(&mut self, ctx: &PhaseContext<'_>) {
         let z = self.world_from_body * Vec3::Z;
         let (centre_m, clamped) = ratchet_centre(self.centre_m, ctx.estimate.centre_m, z);
-        self.centre_m = centre_m;
+        let max_step_m =
+            CENTRE_SPEED_FACTOR * ctx.scenario.attacker_limits.max_speed_mps() * ctx.derived.dt.dt_s();
+        self.centre_m += (centre_m - self.centre_m).clamp_length_max(max_step_m);
         self.centre_velocity_mps = ratchet_velocity(ctx.estimate.velocity_mps, z, clamped);
     }
 
