@@ -72,6 +72,31 @@ fn free_attackers_beyond_the_sensing_zone_are_named_in_the_result_line_and_summa
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["free_out_of_sight"], serde_json::json!([0, 3, 4, 5]));
     assert_eq!(summary["free_in_closed_net"], serde_json::json!([]));
+    assert_eq!(summary["free_untaken"], serde_json::json!([]));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Free attackers in a cluster that no team takes (too few defenders left for it) are named as
+/// such in the one-line result and in `summary.json` (`free_untaken`): in the fixture, a swarm
+/// split in three groups against 13 defenders, attackers 1 and 4.
+#[test]
+fn free_attackers_no_team_takes_are_named_in_the_result_line_and_summary() {
+    let dir = temp_dir("run-untaken");
+    let scenario = dir.join("too-few.toml");
+    std::fs::write(&scenario, include_str!("../../stringnet_sim/tests/data/too-few.toml"))
+        .expect("scenario file");
+    let out_dir = dir.join("out");
+    let out = stringnet(&["run", scenario.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("4 free (0, 1, 3, 4; 2 in a closed net: 0, 3; 2 in a cluster no team takes: 1, 4)"),
+        "{stdout}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["free_untaken"], serde_json::json!([1, 4]));
+    assert_eq!(summary["free_in_closed_net"], serde_json::json!([0, 3]));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -240,6 +240,9 @@ struct Summary<'a> {
     /// Free attackers a herding team's closed net holds at the end, ascending
     /// (`World::free_in_closed_net`).
     free_in_closed_net: Vec<usize>,
+    /// Free attackers in sight and in no closed net whose cluster no team takes at the end,
+    /// ascending (`World::free_untaken`).
+    free_untaken: Vec<usize>,
     min_attacker_gap_to_p_m: f64,
     max_attached_edge_m: f64,
     max_edge_limit_m: f64,
@@ -330,6 +333,7 @@ fn summary<'a>(
         lost_defenders: (0..w.defence.lost.len()).filter(|&j| w.defence.lost[j]).collect(),
         free_out_of_sight: w.free_out_of_sight(),
         free_in_closed_net: w.free_in_closed_net(),
+        free_untaken: w.free_untaken(),
         min_attacker_gap_to_p_m: m.min_attacker_gap_to_p_m,
         max_attached_edge_m: m.max_attached_edge_m,
         max_edge_limit_m: s.config.stringnet.max_edge_m,

@@ -146,4 +146,28 @@ impl World {
         held.sort_unstable();
         held
     }
+
+    /// The free attackers (ids, ascending) in sight and in no closed net whose cluster no team
+    /// takes: no team was formed for it, most often because the defenders left over were too few
+    /// for Algorithm 1's minimum, else because it appeared after the last re-allocation
+    /// (`docs/paper_map.md`, "Outputs"). A team still on its way to its cluster takes it.
+    pub fn free_untaken(&self) -> Vec<usize> {
+        let in_closed_net = self.free_in_closed_net();
+        let out_of_sight = self.free_out_of_sight();
+        let mut untaken: Vec<usize> = self
+            .defence
+            .clusters
+            .iter()
+            .filter(|c| !self.teams.iter().any(|t| !t.members.is_empty() && t.cluster == Some(c.id)))
+            .flat_map(|c| c.members.iter().copied())
+            .filter(|&i| {
+                self.fates.get(i).is_some_and(|f| f.fate == Fate::Free)
+                    && in_closed_net.binary_search(&i).is_err()
+                    && out_of_sight.binary_search(&i).is_err()
+            })
+            .collect();
+        untaken.sort_unstable();
+        untaken.dedup();
+        untaken
+    }
 }

@@ -503,6 +503,50 @@ fn the_free_attackers_in_a_closed_net_are_the_free_ones_inside_one() {
     }
 }
 
+/// `World::free_untaken` lists the free attackers in sight and in no closed net whose cluster no
+/// team takes. In the fixture (a swarm split in three groups against 13 defenders) two teams take
+/// two groups and every defender is in one of them, so the third group, attackers 1 and 4, is
+/// left: each is free, in sight, outside every closed net, and in a tracked cluster that no team
+/// names. The bundled `altitude` (its free attackers out of sight) and `evade` (herded) list none.
+#[test]
+fn the_free_attackers_no_team_takes_are_those_of_a_cluster_without_a_team() {
+    let altitude = include_str!("../../../scenarios/adversarial/altitude.toml");
+    let evade = include_str!("../../../scenarios/adversarial/evade.toml");
+    let too_few = include_str!("data/too-few.toml");
+    for (name, text, expected) in
+        [("too-few", too_few, vec![1, 4]), ("altitude", altitude, vec![]), ("evade", evade, vec![])]
+    {
+        let mut mission = Mission::new(Scenario::from_toml(name, text).expect("valid")).expect("mission");
+        mission.run(|_, _| {});
+        let w = &mission.world;
+        let untaken = w.free_untaken();
+        assert_eq!(untaken, expected, "{name}");
+        let corners: Vec<Vec3> = w.defenders.iter().map(|d| d.position_m).collect();
+        let zone = w.perception.zone();
+        for &i in &untaken {
+            let a = w.attackers[i].position_m;
+            assert_eq!(w.fates[i].fate, Fate::Free, "{name}: attacker {i}");
+            assert!(zone.contains(a), "{name}: attacker {i} out of sight");
+            assert!(
+                !w.teams.iter().any(|t| !t.members.is_empty()
+                    && t.net.state == NetState::Closed
+                    && point_inside_closed_net(a, &corners, &t.net.topology.faces)),
+                "{name}: attacker {i} in a closed net"
+            );
+            let cluster = w.defence.clusters.iter().find(|c| c.members.contains(&i)).expect("tracked");
+            assert!(
+                !w.teams.iter().any(|t| !t.members.is_empty() && t.cluster == Some(cluster.id)),
+                "{name}"
+            );
+        }
+        if name == "too-few" {
+            // Too few defenders: every one of them is in a team.
+            let in_a_team = |j: usize| w.teams.iter().any(|t| !t.members.is_empty() && t.has_defender(j));
+            assert!((0..w.defenders.len()).all(in_a_team), "a spare defender was left");
+        }
+    }
+}
+
 /// Every `team_disbanded` says why, and every reason comes out of a bundled run: the evading swarms
 /// (`evade`, `altitude`) give the first evasion, clusters gone and left unserved, and an empty
 /// closed net; `two-defenders-lost` a defender lost before its net closed. Each is checked against

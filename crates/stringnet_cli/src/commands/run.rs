@@ -161,8 +161,8 @@ pub fn finish_run(
 }
 
 /// The one-line result: outcome, time, the fates that are not `herded` (and which free attackers
-/// a closed net holds and which are beyond the sensing zone), Condition 1 violations, warnings,
-/// contacts and the closest approach to `P`.
+/// a closed net holds, which are beyond the sensing zone and which are in a cluster no team
+/// takes), Condition 1 violations, warnings, contacts and the closest approach to `P`.
 pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> String {
     let w = &mission.world;
     let fates_of = |fate: Fate| -> Vec<String> {
@@ -178,6 +178,7 @@ pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> Str
         let detail = if fate == Fate::Free {
             listed("in a closed net", w.free_in_closed_net())
                 + &listed("beyond the sensing zone", w.free_out_of_sight())
+                + &listed("in a cluster no team takes", w.free_untaken())
         } else {
             String::new()
         };
