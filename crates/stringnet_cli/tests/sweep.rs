@@ -248,7 +248,7 @@ fn a_bad_sweep_file_is_exit_2_naming_the_field_and_writes_nothing() {
     std::fs::create_dir_all(&forged).unwrap();
     std::fs::write(
         forged.join("sweep.json"),
-        r#"{"format":"stringnet-sweep-2","scenario":"short","scenario_fnv":"0","sweep_fnv":"0","sweep_seed":5,"episodes":12,"shard_index":0,"shard_count":2}"#,
+        r#"{"format":"stringnet-sweep-3","scenario":"short","scenario_fnv":"0","sweep_fnv":"0","sweep_seed":5,"episodes":12,"shard_index":0,"shard_count":2}"#,
     )
     .unwrap();
     assert_input_error(&["merge", path_str(&forged), "--out", path_str(&out)], "shard_index = 0");

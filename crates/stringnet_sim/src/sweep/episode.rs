@@ -74,6 +74,8 @@ pub struct MissionResults {
     pub attackers_free: usize,
     /// Of those, the ones outside the defenders' sensing zone (`World::free_out_of_sight`).
     pub attackers_out_of_sight: usize,
+    /// Of those, the ones in sight whose cluster no team takes (`World::free_untaken`).
+    pub attackers_untaken: usize,
     /// Closest approach of any attacker to `P`'s surface [m].
     pub min_attacker_gap_to_p_m: f64,
     /// Longest attached edge seen [m].
@@ -119,6 +121,7 @@ pub fn mission_results(mission: &Mission) -> MissionResults {
         attackers_breached: with_fate(Fate::Breached),
         attackers_free: with_fate(Fate::Free),
         attackers_out_of_sight: w.free_out_of_sight().len(),
+        attackers_untaken: w.free_untaken().len(),
         min_attacker_gap_to_p_m: w.metrics.min_attacker_gap_to_p_m,
         max_attached_edge_m: w.metrics.max_attached_edge_m,
         net_contacts: w.metrics.net_contacts,
@@ -214,6 +217,7 @@ mod tests {
         assert_eq!(at("steps"), r.steps.to_string());
         assert_eq!(at("attackers_free"), r.attackers_free.to_string());
         assert_eq!(at("attackers_out_of_sight"), r.attackers_out_of_sight.to_string());
+        assert_eq!(at("attackers_untaken"), r.attackers_untaken.to_string());
         assert_eq!(at("min_attacker_gap_to_p_m"), r.min_attacker_gap_to_p_m.to_string());
     }
 

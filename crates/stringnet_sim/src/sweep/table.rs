@@ -16,7 +16,7 @@ use std::fmt::Write as _;
 pub const HEADER: &str = "episode,seed,outcome,direction_theta_deg,direction_phi_deg,start_distance_m,\
 distance_scale,spread_scale,defender_jitter_m,n_defenders,attacker_model,attacker_model_index,noise_position_std_m,\
 noise_velocity_std_mps,faults,fault_defenders,fault_times_s,t_seeking_s,t_enclosing_s,t_closed_s,t_herding_s,t_end_s,steps,\
-attackers_enclosed,attackers_herded,attackers_breached,attackers_free,attackers_out_of_sight,min_attacker_gap_to_p_m,\
+attackers_enclosed,attackers_herded,attackers_breached,attackers_free,attackers_out_of_sight,attackers_untaken,min_attacker_gap_to_p_m,\
 max_attached_edge_m,net_contacts,edge_violations,warnings,gathering_infeasible,error,wall_time_s";
 
 /// Index of a column of [`HEADER`].
@@ -73,6 +73,7 @@ pub fn csv_row(row: &EpisodeRow) -> String {
         opt(r.map(|r| r.attackers_breached)),
         opt(r.map(|r| r.attackers_free)),
         opt(r.map(|r| r.attackers_out_of_sight)),
+        opt(r.map(|r| r.attackers_untaken)),
         opt(r.map(|r| r.min_attacker_gap_to_p_m)),
         opt(r.map(|r| r.max_attached_edge_m)),
         opt(r.map(|r| r.net_contacts)),

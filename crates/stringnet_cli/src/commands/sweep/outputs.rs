@@ -20,8 +20,8 @@ pub const JOURNAL: &str = "journal.tsv";
 /// The manifest's file name.
 pub const MANIFEST: &str = "sweep.json";
 /// The format tag, bumped whenever `results.csv`'s columns change, so that `--resume` never appends
-/// rows of one layout to another (2: `attackers_out_of_sight`).
-const FORMAT: &str = "stringnet-sweep-2";
+/// rows of one layout to another (2: `attackers_out_of_sight`; 3: `attackers_untaken`).
+const FORMAT: &str = "stringnet-sweep-3";
 
 /// What a sweep directory holds: equal manifests (but for the shard) mean the same sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
