@@ -166,8 +166,8 @@ impl World {
                     && out_of_sight.binary_search(&i).is_err()
             })
             .collect();
+        // Clusters are disjoint: sorting is all the list needs.
         untaken.sort_unstable();
-        untaken.dedup();
         untaken
     }
 }
