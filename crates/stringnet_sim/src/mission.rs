@@ -160,6 +160,19 @@ pub enum Event {
         /// Its team, if it had one.
         team: Option<TeamId>,
     },
+    /// An attacker a team's closed net held is no longer held: it got out through a hole left by
+    /// a lost defender (`escaped_net`), or its net carried it out of `S` after it was herded
+    /// (`left_safe_area`). Its fate is `free` again (`docs/paper_map.md`, "Outcomes and fates").
+    Released {
+        /// Time [s].
+        t_s: f64,
+        /// The team whose net held it.
+        team: TeamId,
+        /// Attacker id.
+        attacker: usize,
+        /// Why.
+        reason: outcome::ReleaseReason,
+    },
     /// A condition worth reporting that does not end the run.
     Warning {
         /// Time [s].
@@ -515,9 +528,10 @@ impl Mission {
         // 5. Constrain.
         self.resolve_net_contacts(&mut report.events);
         self.check_condition_1(&mut report.events);
+        self.release_escaped(&mut report.events);
         // 6. Observe.
         self.update_metrics();
-        outcome::update_fates(&mut self.world, &self.scenario, &self.derived);
+        outcome::update_fates(&mut self.world, &self.scenario, &self.derived, &mut report.events);
         if let Some(outcome) = outcome::termination(&self.world, &self.scenario) {
             let t_s = self.world.t_s;
             report.events.push(Event::Finished { t_s, outcome });
@@ -1270,6 +1284,28 @@ impl Mission {
             }
             self.world.metrics.net_contact_steps += summary.contacts as u64;
             warn_unresolved(&mut self.world.metrics, events, self.world.t_s, summary.unresolved);
+        }
+    }
+
+    /// A closed net with a hole (fewer faces than its closed net: a defender lost, no reserve in
+    /// its slot yet) holds only the attackers still inside its faces; each one out is `released`
+    /// (`escaped_net`) and free again (`docs/paper_map.md`, "Faults").
+    fn release_escaped(&mut self, events: &mut Vec<Event>) {
+        let w = &mut self.world;
+        for (team, geometry) in w.teams.iter_mut().zip(&self.geometries) {
+            let holed = team.net.state == NetState::Closed
+                && team.net.topology.faces.len() < geometry.formations.closed_net.faces.len();
+            if !holed || team.enclosed.is_empty() {
+                continue;
+            }
+            for attacker in team.release_escaped(&w.defenders, &w.attackers) {
+                events.push(Event::Released {
+                    t_s: w.t_s,
+                    team: team.id,
+                    attacker,
+                    reason: outcome::ReleaseReason::EscapedNet,
+                });
+            }
         }
     }
 

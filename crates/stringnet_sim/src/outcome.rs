@@ -1,13 +1,15 @@
 //! How a run ends, and what became of every attacker, computed in one place from the snapshot
 //! after a step (`docs/paper_map.md`, "Outcomes and fates").
 //!
-//! An attacker's fate is `herded` once it is inside `S` while a team that enclosed it at closure
-//! herds it, `breached` once it enters `P`, and `free` otherwise. The outcome is about every
+//! An attacker's fate is `herded` while it is inside `S` and a team that enclosed it at closure
+//! herds it (it is `free` again, with a `released` event, if it leaves `S` or its net: a fate says
+//! where the attacker is when the run ends), `breached` once it enters `P`, and `free` otherwise. The outcome is about every
 //! attacker: `herded` when all are herded, `breached` at once when one enters `P`, `timeout` at
 //! `t_max`, `non_finite` when any state stops being finite. A free attacker does not end the run.
 
 use crate::agent::AgentState;
 use crate::derived::Derived;
+use crate::mission::Event;
 use crate::phases::Phase;
 use crate::scenario::Scenario;
 use crate::team::TeamId;
@@ -83,14 +85,26 @@ impl AttackerFate {
     }
 }
 
-/// Decides the fates of the free attackers from the snapshot at the end of a step: `breached`
-/// inside `P`; `herded` inside `S` while a herding team holds it.
-pub fn update_fates(world: &mut World, scenario: &Scenario, derived: &Derived) {
+/// Why an attacker's net no longer holds it (`released` events).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReleaseReason {
+    /// It got out of its closed net through the hole a lost defender left.
+    EscapedNet,
+    /// Herded, then out of `S` (its net still holds it: a net larger than `S`).
+    LeftSafeArea,
+}
+
+/// Decides the fates from the snapshot at the end of a step: `breached` inside `P` (final);
+/// `herded` inside `S` while a herding team holds it; a herded attacker no longer inside `S` or
+/// held goes back to `free`, with a `released` event (`left_safe_area`; an escape from its net is
+/// released where the net is checked, `Mission::release_escaped`).
+pub fn update_fates(world: &mut World, scenario: &Scenario, derived: &Derived, events: &mut Vec<Event>) {
     let cfg = &scenario.config;
     let (rho_p, rho_s) = (cfg.protected_area.radius_m, cfg.safe_area.radius_m);
     let t_s = world.t_s;
     for (i, (a, f)) in world.attackers.iter().zip(&mut world.fates).enumerate() {
-        if f.fate != Fate::Free {
+        if f.fate == Fate::Breached {
             continue;
         }
         let holder = world
@@ -98,12 +112,20 @@ pub fn update_fates(world: &mut World, scenario: &Scenario, derived: &Derived) {
             .iter()
             .find(|t| t.enclosed.contains(&i) && matches!(t.phase, Phase::Herding(_)))
             .map(|t| t.id);
+        let in_s = a.position_m.distance(derived.safe_centre_m) < rho_s;
         if a.position_m.distance(derived.protected_centre_m) <= rho_p {
             *f = AttackerFate { id: i, fate: Fate::Breached, t_s: Some(t_s), team: holder };
         } else if let Some(team) = holder
-            && a.position_m.distance(derived.safe_centre_m) < rho_s
+            && in_s
         {
-            *f = AttackerFate { id: i, fate: Fate::Herded, t_s: Some(t_s), team: Some(team) };
+            if f.fate != Fate::Herded {
+                *f = AttackerFate { id: i, fate: Fate::Herded, t_s: Some(t_s), team: Some(team) };
+            }
+        } else if f.fate == Fate::Herded {
+            if let (Some(team), false) = (holder, in_s) {
+                events.push(Event::Released { t_s, team, attacker: i, reason: ReleaseReason::LeftSafeArea });
+            }
+            *f = AttackerFate::free(i);
         }
     }
 }

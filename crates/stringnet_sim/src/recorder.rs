@@ -4,7 +4,7 @@
 //! and seed → identical bytes, except `wall_time_s`.
 
 use crate::mission::{Event, Mission, Outcome, StepReport};
-use crate::outcome::AttackerFate;
+use crate::outcome::{AttackerFate, ReleaseReason};
 use crate::phases;
 use crate::sampling::SampleSchedule;
 use crate::team::PhaseTimes;
@@ -117,21 +117,34 @@ impl Recorder {
             });
         }
         for e in &report.events {
-            if let Event::NetAttached { t_s: t, team, state, .. } = e
+            // A net changes when it attaches, when a lost defender takes its edges and faces, and
+            // when an attacker gets out of it.
+            let change = match e {
+                Event::NetAttached { t_s, team, state, .. } => Some((*t_s, *team, *state)),
+                Event::DefenderLost { t_s, team: Some(team), .. }
+                | Event::Released { t_s, team, reason: ReleaseReason::EscapedNet, .. } => mission
+                    .world
+                    .teams
+                    .get(team.0)
+                    .map(|tm| (*t_s, *team, tm.net.state))
+                    .filter(|(_, _, state)| *state != NetState::None),
+                _ => None,
+            };
+            if let Some((t, team, state)) = change
                 && let (Some(tm), Some(current)) =
                     (mission.world.teams.get(team.0), self.current_net.get_mut(team.0))
             {
                 if let Some(last) = self.nets.get_mut(*current) {
-                    last.t_to = *t;
+                    last.t_to = t;
                 }
                 *current = self.nets.len();
                 let topo = &tm.net.topology;
-                let attackers = if *state == NetState::Closed { tm.enclosed.clone() } else { Vec::new() };
+                let attackers = if state == NetState::Closed { tm.enclosed.clone() } else { Vec::new() };
                 self.nets.push(NetInterval {
-                    t_from: *t,
-                    t_to: *t,
-                    team: *team,
-                    state: *state,
+                    t_from: t,
+                    t_to: t,
+                    team,
+                    state,
                     edges: topo.edges.clone(),
                     faces: topo.faces.clone(),
                     attackers,

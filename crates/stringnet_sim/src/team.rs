@@ -244,6 +244,26 @@ impl Team {
     }
 }
 
+impl Team {
+    /// The attackers its closed net holds that are no longer inside its faces (winding number, as
+    /// at closure) leave `enclosed`; returns them, ascending. Only a net with a hole can lose one
+    /// (a defender lost and no reserve in its slot yet): contacts keep every held attacker inside
+    /// a whole net (`docs/paper_map.md`, "Faults").
+    pub fn release_escaped(&mut self, defenders: &[AgentState], attackers: &[AgentState]) -> Vec<usize> {
+        let corners: Vec<Vec3> = defenders.iter().map(|d| d.position_m).collect();
+        let faces = &self.net.topology.faces;
+        let mut escaped = Vec::new();
+        self.enclosed.retain(|&i| {
+            let inside = point_inside_closed_net(attackers[i].position_m, &corners, faces);
+            if !inside {
+                escaped.push(i);
+            }
+            inside
+        });
+        escaped
+    }
+}
+
 fn sorted2(a: usize, b: usize) -> [usize; 2] {
     if a < b { [a, b] } else { [b, a] }
 }

@@ -547,6 +547,54 @@ fn the_free_attackers_no_team_takes_are_those_of_a_cluster_without_a_team() {
     }
 }
 
+/// A herded fate says where the attacker is when the run ends, so an attacker no longer held is
+/// `released` and free again, with every invariant held at every step (a herded attacker in `S`
+/// inside its team's net; an enclosed one inside its closed net's faces):
+/// - `holed-net.toml`: eight of the closed net's 20 defenders are lost while it herds and no
+///   reserve fills their slots. Attackers 0, 1, 2, 4 and 5 get out through the holes
+///   (`escaped_net`); attacker 3 stays held.
+/// - `small-s.toml`: `S` (15 m) is smaller than the net (ρ_sn ≈ 74 m); attacker 5, herded on
+///   arrival, is carried out of `S` (`left_safe_area`).
+///
+/// Before releases existed both runs kept these attackers `herded` or "in a closed net".
+#[test]
+fn an_attacker_no_longer_held_is_released_and_free() {
+    use stringnet_sim::outcome::ReleaseReason;
+    let holed = include_str!("data/holed-net.toml");
+    let small_s = include_str!("data/small-s.toml");
+    for (name, text, reason, expected) in [
+        ("holed-net", holed, ReleaseReason::EscapedNet, vec![0, 1, 2, 4, 5]),
+        ("small-s", small_s, ReleaseReason::LeftSafeArea, vec![5]),
+    ] {
+        let scenario = Scenario::from_toml(name, text).expect("valid");
+        let checked = run_checked_scenario(scenario.clone());
+        assert!(checked.violations.is_empty(), "{name}: {:#?}", checked.violations);
+        assert_eq!(checked.outcome, Outcome::Timeout, "{name}");
+        let mut mission = Mission::new(scenario).expect("mission");
+        let mut released = Vec::new();
+        mission.run(|m, report| {
+            for e in &report.events {
+                if let Event::Released { attacker, reason: r, team, .. } = e {
+                    assert_eq!(*r, reason, "{name}: attacker {attacker}");
+                    // Out of its net; or still in it, out of `S`.
+                    let enclosed = m.world.teams[team.0].enclosed.contains(attacker);
+                    let s_centre = Vec3::from_array(m.scenario.config.safe_area.centre_m);
+                    let in_s = m.world.attackers[*attacker].position_m.distance(s_centre)
+                        < m.scenario.config.safe_area.radius_m;
+                    assert_eq!((enclosed, in_s), (r == &ReleaseReason::LeftSafeArea, false), "{name}");
+                    assert_eq!(m.world.fates[*attacker].fate, Fate::Free, "{name}: attacker {attacker}");
+                    released.push(*attacker);
+                }
+            }
+        });
+        released.sort_unstable();
+        assert_eq!(released, expected, "{name}");
+        for &i in &expected {
+            assert_eq!(mission.world.fates[i].fate, Fate::Free, "{name}: attacker {i} at the end");
+        }
+    }
+}
+
 /// Every `team_disbanded` says why, and every reason comes out of a bundled run: the evading swarms
 /// (`evade`, `altitude`) give the first evasion, clusters gone and left unserved, and an empty
 /// closed net; `two-defenders-lost` a defender lost before its net closed. Each is checked against
@@ -753,6 +801,64 @@ fn same_seed_gives_byte_identical_outputs() {
     let b = run_files("straight-to-goal");
     assert_eq!(a, b);
     assert!(a.trajectory_csv.lines().count() > 1000);
+}
+
+/// `net.json` follows every change of a net: at every step, each team's latest interval has the
+/// edges, faces and held attackers of its attached net, also after a lost defender takes its edges
+/// and faces and after an attacker gets out through the hole (the fixture `holed-net.toml` and the
+/// bundled `two-defenders-lost`). Before, the interval kept the lost defender's edges (409 m long
+/// in `two-defenders-lost`) until the next attach.
+#[test]
+fn net_json_follows_losses_and_escapes() {
+    use stringnet_sim::recorder::NetInterval;
+    let holed = Scenario::from_toml("holed-net", include_str!("data/holed-net.toml")).expect("valid");
+    for scenario in [holed, load_scenario("two-defenders-lost").expect("bundled")] {
+        let name = scenario.config.name.clone();
+        let mut mission = Mission::new(scenario).expect("mission");
+        let mut recorder = Recorder::new(&mission, false);
+        let mut attached = Vec::new();
+        let outcome = mission.run(|m, r| {
+            recorder.observe(m, r);
+            for t in m.world.teams.iter().filter(|t| t.net.state != NetState::None) {
+                let held = if t.net.state == NetState::Closed { t.enclosed.clone() } else { Vec::new() };
+                attached.push((
+                    m.world.t_s,
+                    t.id,
+                    t.net.topology.edges.clone(),
+                    t.net.topology.faces.clone(),
+                    held,
+                ));
+            }
+        });
+        let files = recorder.finish(&mission, outcome, 0.0);
+        let nets: Vec<NetInterval> = serde_json::from_str(&files.net_json).expect("net.json parses");
+        let lost = nets.iter().any(|n| {
+            n.state == NetState::Closed
+                && n.edges.len() < nets.iter().map(|m| m.edges.len()).max().unwrap_or(0)
+        });
+        assert!(lost, "{name}: no interval of a net with a hole");
+        let dt_s = mission.scenario.config.time.dt_s;
+        let mut checked = 0;
+        for (t_s, team, edges, faces, held) in &attached {
+            // An interval starts at its event's time: the start of the step for an attach or a
+            // loss, its end for an escape. The states of the one step that could be either way
+            // are skipped.
+            let ours = || nets.iter().filter(|n| n.team == *team);
+            if ours().any(|n| n.t_from > t_s - dt_s && n.t_from <= *t_s) {
+                continue;
+            }
+            checked += 1;
+            let interval = ours()
+                .rfind(|n| n.t_from <= *t_s && *t_s <= n.t_to)
+                .unwrap_or_else(|| panic!("{name}: team {team:?} at {t_s} s has no interval"));
+            assert_eq!(
+                (&interval.edges, &interval.faces, &interval.attackers),
+                (edges, faces, held),
+                "{name}: team {team:?} at {t_s} s"
+            );
+        }
+        assert!(checked > attached.len() * 9 / 10, "{name}: {checked} of {} states checked", attached.len());
+    }
 }
 
 /// A closed net that holds no attacker (closed on a cluster that had left the sensing zone, its

@@ -280,6 +280,11 @@ fn mark(f: &Field<'_>) -> Result<Mark, InputError> {
             Some(reason) => format!("team disbanded ({})", reason.replace('_', " ")),
             None => String::from("team disbanded"),
         },
+        "released" => format!(
+            "attacker {} released ({})",
+            text("attacker")?.unwrap_or_default(),
+            text("reason")?.unwrap_or_default().replace('_', " ")
+        ),
         "finished" => format!("finished: {}", text("outcome")?.unwrap_or_default()),
         other => other.replace('_', " "),
     };
@@ -527,6 +532,16 @@ mod tests {
         assert_eq!(e.0, "trajectory.csv: line 5: x: expected a number");
         let e = parse_trajectory(CSV, 1, 0, &[]).unwrap_err();
         assert!(e.0.contains("line 3: id: defender 0"), "{}", e.0);
+    }
+
+    #[test]
+    fn a_released_attacker_is_labelled_with_its_reason() {
+        let v = serde_json::json!(
+            {"kind": "released", "t_s": 104.01, "team": 0, "attacker": 2, "reason": "escaped_net"}
+        );
+        let m = mark(&Field::root("events.json", &v)).unwrap();
+        assert_eq!(m.label, "t = 104.0 s  team 0: attacker 2 released (escaped net)");
+        assert_eq!(m.kind, "released");
     }
 
     #[test]
