@@ -125,6 +125,30 @@ fn free_attackers_in_a_closed_net_are_named_in_the_result_line_and_summary() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The one-line result names the flag
+/// `gathering_infeasible` and the defenders lost when they apply: the bundled `two-defenders-lost`
+/// (infeasible gathering, defenders 3 and 11 lost) and `default` (neither).
+#[test]
+fn the_result_line_names_the_infeasible_gathering_and_the_defenders_lost() {
+    let dir = temp_dir("run-flags");
+    for (name, expected, absent) in [
+        ("two-defenders-lost", vec!["; gathering infeasible (", "; 2 defenders lost: 3, 11"], vec![]),
+        ("default", vec!["0 edge violations; 0 warnings;"], vec!["infeasible", "lost"]),
+    ] {
+        let out_dir = dir.join(name);
+        let out = stringnet(&["run", name, "--out", out_dir.to_str().unwrap(), "--record", "summary"]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        for e in expected {
+            assert!(stdout.contains(e), "{name}: {e:?} in {stdout}");
+        }
+        for a in absent {
+            assert!(!stdout.contains(a), "{name}: {a:?} in {stdout}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn assert_rejected(scenario_text: &str, field: &str) {
     let dir = temp_dir(&format!("run-bad-{}", field.replace('.', "_")));
     let file = dir.join("bad.toml");
@@ -156,6 +180,9 @@ fn bad_scenarios_are_one_line_errors_with_status_2_and_nothing_written() {
     assert_rejected(&d.replace("max_accel_mps2 = 7.2", "max_accel_mps2 = 30.0"), "attackers.max_accel_mps2");
     assert_rejected(&d.replace("radius_m = 100.0", "radius_m = -1.0"), "safe_area.radius_m");
     assert_rejected(&d.replace("drag_coeff = 0.2", "drag_coeff = nan"), "drag_coeff");
+    // A defender lost twice: the second loss would be ignored without a word.
+    let twice = "\n[[faults]]\ndefender = 3\nat_s = 50.0\n\n[[faults]]\ndefender = 3\nat_s = 60.0\n";
+    assert_rejected(&(d.clone() + twice), "faults[1].defender");
 }
 
 #[test]

@@ -514,6 +514,14 @@ impl ScenarioConfig {
                     format!("a defender index below {n_d}"),
                 ));
             }
+            // A defender is lost once: a second loss of it would be ignored without a word.
+            if let Some(first) = self.faults[..k].iter().position(|e| e.defender == f.defender) {
+                return Err(ParamError::new(
+                    format!("faults[{k}].defender"),
+                    f.defender,
+                    format!("a defender that no earlier fault loses (faults[{first}] loses it)"),
+                ));
+            }
             non_negative(&format!("faults[{k}].at_s"), f.at_s)?;
         }
 

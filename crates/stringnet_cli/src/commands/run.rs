@@ -21,9 +21,8 @@ use stringnet_sim::scenario::{BUNDLED, Scenario, load_scenario};
 /// Arguments of `stringnet run`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A bundled scenario's name (default, straight-to-goal, from-above, from-below, head-on,
-    /// close-start, twelve-vs-four) or a TOML file's path.
-    #[arg(default_value = "default")]
+    /// A bundled scenario's name or a TOML file's path.
+    #[arg(default_value = "default", long_help = scenario_help())]
     pub scenario: String,
     /// Output directory [default: runs/<scenario name>/].
     #[arg(long)]
@@ -162,7 +161,8 @@ pub fn finish_run(
 
 /// The one-line result: outcome, time, the fates that are not `herded` (and which free attackers
 /// a closed net holds, which are beyond the sensing zone and which are in a cluster no team
-/// takes), Condition 1 violations, warnings, contacts and the closest approach to `P`.
+/// takes), Condition 1 violations, warnings, contacts, the closest approach to `P`, and, when they
+/// apply, the `gathering_infeasible` flag and the defenders lost.
 pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> String {
     let w = &mission.world;
     let fates_of = |fate: Fate| -> Vec<String> {
@@ -188,8 +188,11 @@ pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> Str
     }
     let fates =
         if not_herded.is_empty() { String::from("every attacker herded") } else { not_herded.join(", ") };
+    let lost: Vec<usize> = (0..w.defence.lost.len()).filter(|&j| w.defence.lost[j]).collect();
+    let flags =
+        if w.gathering_infeasible { "; gathering infeasible (no centre gave the lead ΔT_g)" } else { "" };
     format!(
-        "{}: {} at t = {:.1} s ({} steps, {:.2} s wall, {:.0}x real time); {}; {} edge violations; {} warnings; {} net contacts; closest approach to P {:.1} m",
+        "{}: {} at t = {:.1} s ({} steps, {:.2} s wall, {:.0}x real time); {}; {}; {}; {}; closest approach to P {:.1} m{flags}{}",
         mission.scenario.config.name,
         outcome.as_str(),
         w.t_s,
@@ -197,9 +200,31 @@ pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> Str
         wall_time_s,
         w.t_s / wall_time_s.max(1e-9),
         fates,
-        w.metrics.edge_violations,
-        w.metrics.warnings,
-        w.metrics.net_contacts,
+        counted(w.metrics.edge_violations, "edge violation"),
+        counted(w.metrics.warnings, "warning"),
+        counted(w.metrics.net_contacts, "net contact"),
         w.metrics.min_attacker_gap_to_p_m,
+        listed("defenders lost", lost),
     )
+}
+
+/// The long help of the scenario argument, naming every bundled scenario.
+fn scenario_help() -> String {
+    let names: Vec<&str> = BUNDLED.iter().map(|(name, _)| *name).collect();
+    format!("A bundled scenario's name ({}) or a TOML file's path", names.join(", "))
+}
+
+/// `n` and `what`, plural unless `n` is 1 ("0 warnings", "1 warning").
+fn counted(n: u64, what: &str) -> String {
+    if n == 1 { format!("1 {what}") } else { format!("{n} {what}s") }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn counts_are_singular_only_for_one() {
+        assert_eq!(super::counted(0, "warning"), "0 warnings");
+        assert_eq!(super::counted(1, "warning"), "1 warning");
+        assert_eq!(super::counted(2, "edge violation"), "2 edge violations");
+    }
 }
