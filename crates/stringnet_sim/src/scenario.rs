@@ -62,7 +62,8 @@ pub struct TimeConfig {
 pub struct AttackersConfig {
     /// Input bound ū_a [m/s²]; must be below the defenders' ū_d. Default 7.2 (v̄_a = 6 m/s).
     pub max_accel_mps2: f64,
-    /// Body radius ρ_a [m]; default 0.5.
+    /// Body radius ρ_a [m] (paper §II); default 0.5. Validated, but the simulation treats attackers
+    /// as points (`docs/paper_map.md`, "Attackers are points for contacts and for one another").
     pub radius_m: f64,
     /// Start positions [m; world], at rest; the first is the leader.
     pub positions_m: Vec<[f64; 3]>,
