@@ -180,6 +180,18 @@ fn bad_scenarios_are_one_line_errors_with_status_2_and_nothing_written() {
     assert_rejected(&d.replace("max_accel_mps2 = 7.2", "max_accel_mps2 = 30.0"), "attackers.max_accel_mps2");
     assert_rejected(&d.replace("radius_m = 100.0", "radius_m = -1.0"), "safe_area.radius_m");
     assert_rejected(&d.replace("drag_coeff = 0.2", "drag_coeff = nan"), "drag_coeff");
+    // Coordinates are exactly three numbers (extra ones were dropped without a word).
+    assert_rejected(
+        &d.replace("centre_m = [0.0, 0.0, 0.0]", "centre_m = [0.0, 0.0, 0.0, 99.0]"),
+        "protected_area.centre_m",
+    );
+    assert_rejected(
+        &d.replace("[-450.0, 125.0, 150.0],", "[-450.0, 125.0, 150.0, 1.0],"),
+        "attackers.positions_m[1]",
+    );
+    // A step longer than the run, and a run of more than 10⁸ steps.
+    assert_rejected(&d.replace("dt_s = 0.01", "dt_s = 700.0"), "time.dt_s");
+    assert_rejected(&d.replace("dt_s = 0.01", "dt_s = 1e-6"), "time.dt_s");
     // A defender lost twice: the second loss would be ignored without a word.
     let twice = "\n[[faults]]\ndefender = 3\nat_s = 50.0\n\n[[faults]]\ndefender = 3\nat_s = 60.0\n";
     assert_rejected(&(d.clone() + twice), "faults[1].defender");
@@ -231,4 +243,23 @@ fn resume_from_a_checkpoint_writes_the_uninterrupted_runs_files() {
     for d in [&full, &cut, &resumed] {
         let _ = std::fs::remove_dir_all(d);
     }
+}
+
+/// Absurd but valid numbers end the run: measurement noise of 10¹⁵ m puts the gathering planner's
+/// search at γ ≈ 10¹⁶ m, where floating point cannot halve an interval any more (the bisection
+/// recursed until the stack overflowed).
+#[test]
+fn absurd_noise_ends_the_run_instead_of_overflowing_the_stack() {
+    let dir = temp_dir("run-absurd-noise");
+    let text = default_text()
+        .replace("sensing_radius_m = 1000.0", "sensing_radius_m = 1000.0\nnoise = { position_std_m = 1e15 }");
+    assert!(text.contains("1e15"));
+    let file = dir.join("noise.toml");
+    std::fs::write(&file, text).expect("scenario file");
+    let out_dir = dir.join("out");
+    let out =
+        stringnet(&["run", file.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--record", "none"]);
+    assert!(out.status.success(), "{:?}: {}", out.status, String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains(" at t = "));
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -243,6 +243,19 @@ fn a_bad_sweep_file_is_exit_2_naming_the_field_and_writes_nothing() {
         "--shard",
     );
     assert_input_error(&["sweep", &scenario, "--episodes", "0", "--out", path_str(&out)], "--episodes");
+    // An unbounded thread count would spawn threads until memory runs out.
+    assert_input_error(
+        &["sweep", &scenario, "--episodes", "1", "--jobs", "1000000", "--out", path_str(&out)],
+        "--jobs",
+    );
+    // A jitter whose range [−j, j] is not finite panicked the draw.
+    std::fs::write(dir.join("jitter.toml"), "[defenders]\njitter_m = 1e308\n").unwrap();
+    let jitter = dir.join("jitter.toml");
+    assert_input_error(
+        &["sweep", &scenario, "--episodes", "1", "--sweep", path_str(&jitter), "--out", path_str(&out)],
+        "defenders.jitter_m",
+    );
+    assert!(!out.exists());
     // A hand-edited manifest with shard 0 is bad input, not a panic.
     let forged = dir.join("forged");
     std::fs::create_dir_all(&forged).unwrap();

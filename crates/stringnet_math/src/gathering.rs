@@ -445,10 +445,16 @@ impl GatheringPlanner {
         b: Sample,
     ) -> Result<Option<Sample>, GatheringError> {
         let passes = |s: Sample| s.lead_s >= settings.lead_time_s;
-        if b.gamma_m - a.gamma_m <= settings.tolerance_m || ctx.lead_bound(a, b) < settings.lead_time_s {
+        let mid_m = 0.5 * (a.gamma_m + b.gamma_m);
+        // Also stop where floating point cannot split the interval (γ of 10¹⁶ m and more), or the
+        // recursion would never end.
+        if b.gamma_m - a.gamma_m <= settings.tolerance_m
+            || !(a.gamma_m < mid_m && mid_m < b.gamma_m)
+            || ctx.lead_bound(a, b) < settings.lead_time_s
+        {
             return Ok(passes(b).then_some(b));
         }
-        let mid = self.evaluate(ctx, defenders_m, 0.5 * (a.gamma_m + b.gamma_m))?;
+        let mid = self.evaluate(ctx, defenders_m, mid_m)?;
         if let Some(s) = self.first_qualifying(ctx, defenders_m, settings, a, mid)? {
             return Ok(Some(s));
         }
@@ -465,12 +471,14 @@ impl GatheringPlanner {
         b: Sample,
         best: &mut Sample,
     ) -> Result<(), GatheringError> {
+        let mid_m = 0.5 * (a.gamma_m + b.gamma_m);
         if b.gamma_m - a.gamma_m <= MIN_WIDTH_M
+            || !(a.gamma_m < mid_m && mid_m < b.gamma_m)
             || ctx.lead_bound(a, b) <= best.lead_s + settings.lead_tolerance_s
         {
             return Ok(());
         }
-        let mid = self.evaluate(ctx, defenders_m, 0.5 * (a.gamma_m + b.gamma_m))?;
+        let mid = self.evaluate(ctx, defenders_m, mid_m)?;
         if mid.lead_s > best.lead_s || (mid.lead_s == best.lead_s && mid.gamma_m < best.gamma_m) {
             *best = mid;
         }

@@ -1385,6 +1385,10 @@ impl Mission {
     /// Runs to the end, calling `observe` after every step; returns the outcome.
     pub fn run(&mut self, mut observe: impl FnMut(&Mission, &StepReport)) -> Outcome {
         loop {
+            // A world that has already ended (a checkpoint edited to hold an outcome) steps no more.
+            if let Some(outcome) = self.world.outcome {
+                return outcome;
+            }
             let report = self.step();
             observe(self, &report);
             if let Some(outcome) = report.finished {

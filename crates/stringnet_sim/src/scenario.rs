@@ -14,6 +14,10 @@ use stringnet_math::dynamics::AgentLimits;
 use stringnet_math::min_defenders::{RadiusRule, StartRule, TABLE_MAX_N, min_defenders, sphere_radius_m};
 use stringnet_math::param::{ParamError, in_open_interval, non_negative, positive};
 
+/// The most steps a run may take (`time.t_max_s / time.dt_s`): 10⁸ steps of the default scenario
+/// take about half an hour.
+pub const MAX_STEPS: f64 = 1e8;
+
 /// The bundled scenarios: (name, TOML text). The first is the default.
 pub const BUNDLED: &[(&str, &str)] = &[
     ("default", include_str!("../../../scenarios/default.toml")),
@@ -36,6 +40,7 @@ pub const BUNDLED: &[(&str, &str)] = &[
 #[serde(deny_unknown_fields)]
 pub struct BallConfig {
     /// Centre [m; world].
+    #[serde(deserialize_with = "triple")]
     pub centre_m: [f64; 3],
     /// Radius [m], > 0.
     pub radius_m: f64,
@@ -66,6 +71,7 @@ pub struct AttackersConfig {
     /// as points (`docs/paper_map.md`, "Attackers are points for contacts and for one another").
     pub radius_m: f64,
     /// Start positions [m; world], at rest; the first is the leader.
+    #[serde(deserialize_with = "triples")]
     pub positions_m: Vec<[f64; 3]>,
     /// The attackers' behaviour; default the leader–follower model.
     pub model: AttackerModel,
@@ -80,6 +86,7 @@ pub struct DefendersConfig {
     /// Body radius ρ_d [m]; default 0.5.
     pub radius_m: f64,
     /// Start positions [m; world], at rest. Their number is N_d.
+    #[serde(deserialize_with = "triples")]
     pub positions_m: Vec<[f64; 3]>,
     /// Radius ϱ_d [m] of the defenders' sensing zone around `P`; default 1000.
     pub sensing_radius_m: f64,
@@ -290,6 +297,20 @@ pub fn load_scenario(name_or_path: &str) -> Result<Scenario, ScenarioError> {
     Scenario::from_toml(name_or_path, &text)
 }
 
+/// `[x, y, z]`: exactly three numbers (serde's fixed-size arrays drop extra TOML elements).
+fn triple<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; 3]>::try_from(v.as_slice())
+        .map_err(|_| serde::de::Error::invalid_length(v.len(), &"3 numbers [x, y, z]"))
+}
+
+/// A list of [`triple`]s.
+fn triples<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 3]>, D::Error> {
+    #[derive(Deserialize)]
+    struct Triple(#[serde(deserialize_with = "triple")] [f64; 3]);
+    Ok(Vec::<Triple>::deserialize(d)?.into_iter().map(|t| t.0).collect())
+}
+
 fn finite_vec(field: &str, v: [f64; 3]) -> Result<Vec3, ParamError> {
     if v.iter().all(|c| c.is_finite()) {
         Ok(Vec3::from_array(v))
@@ -350,6 +371,14 @@ impl ScenarioConfig {
         let t = &self.time;
         positive("time.dt_s", t.dt_s)?;
         positive("time.t_max_s", t.t_max_s)?;
+        // At least one step fits in the run, and at most MAX_STEPS (a run that would take hours).
+        if !(t.dt_s <= t.t_max_s && t.t_max_s / t.dt_s <= MAX_STEPS) {
+            return Err(ParamError::new(
+                "time.dt_s",
+                t.dt_s,
+                format!("at most time.t_max_s = {} and at least time.t_max_s / {MAX_STEPS:e}", t.t_max_s),
+            ));
+        }
         positive("time.record_every_s", t.record_every_s)?;
         positive("time.stall_s", t.stall_s)?;
         check_name(&self.name)?;

@@ -64,6 +64,10 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// The most worker threads a sweep takes (each holds one mission; more than the machine's cores
+/// only adds memory, and an unbounded count would spawn threads until memory runs out).
+pub const MAX_JOBS: usize = 1024;
+
 /// Runs (or resumes) the sweep and writes its outputs.
 pub fn run(args: &Args) -> Result<()> {
     if !(1..=MAX_EPISODES).contains(&args.episodes) {
@@ -71,8 +75,10 @@ pub fn run(args: &Args) -> Result<()> {
             InputError(format!("--episodes = {}: must be in 1..={MAX_EPISODES}", args.episodes)).into()
         );
     }
-    if args.jobs == Some(0) {
-        return Err(InputError("--jobs = 0: must be >= 1".into()).into());
+    if let Some(jobs) = args.jobs
+        && !(1..=MAX_JOBS).contains(&jobs)
+    {
+        return Err(InputError(format!("--jobs = {jobs}: must be in 1..={MAX_JOBS}")).into());
     }
     let shard = match &args.shard {
         Some(s) => Shard::parse(s).map_err(|e| InputError(format!("--shard = {e}")))?,

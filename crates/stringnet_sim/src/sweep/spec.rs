@@ -267,8 +267,9 @@ impl SweepSpec {
         if let Some(t) = r.table(&root, "defenders", &["jitter_m", "count"])? {
             if let Some(v) = t.get("jitter_m") {
                 let j = r.number("defenders.jitter_m", v)?;
-                if j < 0.0 {
-                    return Err(r.err("defenders.jitter_m", format!("{j}: must be >= 0")));
+                if j < 0.0 || !(2.0 * j).is_finite() {
+                    // The draw is uniform in [−j, j]: its width 2 j must be finite too.
+                    return Err(r.err("defenders.jitter_m", format!("{j}: must be >= 0 and 2 j finite")));
                 }
                 spec.defender_jitter_m = j;
             }
@@ -383,6 +384,7 @@ mod tests {
         assert!(error_of("[direction]\nkind = \"ring\"\n").starts_with("s.toml: direction.kind: "));
         assert!(error_of("[defenders]\ncount = [10, 99]\n").starts_with("s.toml: defenders.count[1]: "));
         assert!(error_of("[defenders]\njitter_m = nan\n").starts_with("s.toml: defenders.jitter_m: "));
+        assert!(error_of("[defenders]\njitter_m = 1e308\n").starts_with("s.toml: defenders.jitter_m: "));
         assert!(
             error_of("[attackers]\nmodels = [{ kind = \"teleport\" }]\n")
                 .starts_with("s.toml: attackers.models[0]: ")
