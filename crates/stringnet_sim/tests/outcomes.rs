@@ -221,3 +221,15 @@ fn the_closed_loops_event_kinds_are_produced() {
         }
     }
 }
+
+/// A world that has already ended steps no more: `run` returns its outcome at once, without a step
+/// (a checkpoint edited to hold an outcome hung `resume`: every step returned an empty report, and
+/// `run` waited for one that finishes).
+#[test]
+fn running_a_world_that_has_ended_returns_its_outcome_at_once() {
+    let mut mission = Mission::new(load_scenario("default").expect("bundled")).expect("mission");
+    mission.world.outcome = Some(Outcome::Timeout);
+    let mut steps = 0;
+    assert_eq!(mission.run(|_, _| steps += 1), Outcome::Timeout);
+    assert_eq!((steps, mission.world.steps), (0, 0));
+}
