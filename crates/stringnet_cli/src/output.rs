@@ -24,9 +24,25 @@ pub struct Staged {
     files: Vec<String>,
 }
 
+/// Refuses, as bad input, an output directory that cannot be one: `dir` or its nearest existing
+/// ancestor is not a directory. Commands call it before their work, so nothing runs for nothing.
+pub fn refuse_unusable_out(dir: &Path) -> Result<()> {
+    let existing = dir.ancestors().find(|a| !a.as_os_str().is_empty() && a.exists());
+    match existing {
+        Some(a) if !a.is_dir() => Err(crate::input_error::InputError(format!(
+            "--out {}: {} exists and is not a directory",
+            dir.display(),
+            a.display()
+        ))
+        .into()),
+        _ => Ok(()),
+    }
+}
+
 impl Staged {
-    /// Starts staging files for `dir`.
+    /// Starts staging files for `dir` (refused as bad input when it cannot be a directory).
     pub fn new(dir: &Path) -> Result<Self> {
+        refuse_unusable_out(dir)?;
         let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
         let base = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());

@@ -263,3 +263,32 @@ fn absurd_noise_ends_the_run_instead_of_overflowing_the_stack() {
     assert!(String::from_utf8_lossy(&out.stdout).contains(" at t = "));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An `--out` that cannot be a directory (an existing file, or a path under one) is bad input
+/// before any work: exit 2, one line, for `run`, `sweep` and `merge` (it was exit 1 after the run).
+#[test]
+fn an_out_that_is_a_file_is_refused_before_the_run() {
+    let dir = temp_dir("run-out-file");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").expect("file");
+    let under = file.join("sub");
+    for out in [&file, &under] {
+        let out = out.to_str().unwrap();
+        for args in [
+            vec!["run", "default", "--out", out],
+            vec!["sweep", "default", "--episodes", "1", "--out", out],
+            vec!["merge", out, "--out", out],
+        ] {
+            let o = stringnet(&args);
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+            assert!(
+                stderr.contains("is not a directory") && stderr.trim_end().lines().count() == 1,
+                "{stderr}"
+            );
+            assert!(o.stdout.is_empty(), "{args:?} ran: {}", String::from_utf8_lossy(&o.stdout));
+        }
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
+    let _ = std::fs::remove_dir_all(&dir);
+}

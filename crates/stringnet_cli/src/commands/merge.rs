@@ -30,6 +30,7 @@ pub struct Args {
 
 /// Checks the shards and writes the merged sweep.
 pub fn run(args: &Args) -> Result<()> {
+    crate::output::refuse_unusable_out(&args.out)?;
     let mut first: Option<(PathBuf, Manifest)> = None;
     let mut by_shard: BTreeMap<u64, PathBuf> = BTreeMap::new();
     let mut rows: BTreeMap<u64, String> = BTreeMap::new();

@@ -116,6 +116,7 @@ pub fn finish_run(
     started: Instant,
     options: OutputOptions,
 ) -> Result<()> {
+    crate::output::refuse_unusable_out(out)?;
     let half_step_s = 0.5 * mission.scenario.config.time.dt_s;
     let mut checkpoint: Option<String> = None;
     let progress = crate::progress::Progress::bar(mission.scenario.config.time.t_max_s as u64, "simulated s");

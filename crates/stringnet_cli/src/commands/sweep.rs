@@ -70,6 +70,7 @@ pub const MAX_JOBS: usize = 1024;
 
 /// Runs (or resumes) the sweep and writes its outputs.
 pub fn run(args: &Args) -> Result<()> {
+    crate::output::refuse_unusable_out(&args.out)?;
     if !(1..=MAX_EPISODES).contains(&args.episodes) {
         return Err(
             InputError(format!("--episodes = {}: must be in 1..={MAX_EPISODES}", args.episodes)).into()
