@@ -171,6 +171,11 @@ impl DefenceState {
         }
     }
 
+    /// The defenders lost so far (ids, ascending).
+    pub fn lost_defenders(&self) -> Vec<usize> {
+        (0..self.lost.len()).filter(|&j| self.lost[j]).collect()
+    }
+
     /// Beaters per team the allocation keeps: [`BEATERS_PER_TEAM`] once the swarm evades, else 0.
     pub fn beaters_per_team(&self) -> usize {
         if self.evasive { BEATERS_PER_TEAM } else { 0 }

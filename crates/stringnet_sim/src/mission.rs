@@ -1292,13 +1292,15 @@ impl Mission {
     /// (`escaped_net`) and free again (`docs/paper_map.md`, "Faults").
     fn release_escaped(&mut self, events: &mut Vec<Event>) {
         let w = &mut self.world;
+        // The defenders' positions at the step's end, as the contacts used them.
+        let corners_m = &self.scratch.net_corners.after_m;
         for (team, geometry) in w.teams.iter_mut().zip(&self.geometries) {
             let holed = team.net.state == NetState::Closed
                 && team.net.topology.faces.len() < geometry.formations.closed_net.faces.len();
             if !holed || team.enclosed.is_empty() {
                 continue;
             }
-            for attacker in team.release_escaped(&w.defenders, &w.attackers) {
+            for attacker in team.release_escaped(corners_m, &w.attackers) {
                 events.push(Event::Released {
                     t_s: w.t_s,
                     team: team.id,

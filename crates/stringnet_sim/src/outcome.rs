@@ -3,8 +3,8 @@
 //!
 //! An attacker's fate is `herded` while it is inside `S` and a team that enclosed it at closure
 //! herds it (it is `free` again, with a `released` event, if it leaves `S` or its net: a fate says
-//! where the attacker is when the run ends), `breached` once it enters `P`, and `free` otherwise. The outcome is about every
-//! attacker: `herded` when all are herded, `breached` at once when one enters `P`, `timeout` at
+//! where the attacker is when the run ends), `breached` once it enters `P`, and `free` otherwise.
+//! The outcome is about every attacker: `herded` when all are herded, `breached` at once when one enters `P`, `timeout` at
 //! `t_max`, `non_finite` when any state stops being finite. A free attacker does not end the run.
 
 use crate::agent::AgentState;
@@ -122,7 +122,8 @@ pub fn update_fates(world: &mut World, scenario: &Scenario, derived: &Derived, e
                 *f = AttackerFate { id: i, fate: Fate::Herded, t_s: Some(t_s), team: Some(team) };
             }
         } else if f.fate == Fate::Herded {
-            if let (Some(team), false) = (holder, in_s) {
+            // Still held, so out of `S`; an escape from the net was released where it was checked.
+            if let Some(team) = holder {
                 events.push(Event::Released { t_s, team, attacker: i, reason: ReleaseReason::LeftSafeArea });
             }
             *f = AttackerFate::free(i);

@@ -343,7 +343,7 @@ fn summary<'a>(
                 phase_times: &t.phase_times,
             })
             .collect(),
-        lost_defenders: (0..w.defence.lost.len()).filter(|&j| w.defence.lost[j]).collect(),
+        lost_defenders: w.defence.lost_defenders(),
         free_out_of_sight: w.free_out_of_sight(),
         free_in_closed_net: w.free_in_closed_net(),
         free_untaken: w.free_untaken(),

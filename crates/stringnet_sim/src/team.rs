@@ -249,12 +249,12 @@ impl Team {
     /// at closure) leave `enclosed`; returns them, ascending. Only a net with a hole can lose one
     /// (a defender lost and no reserve in its slot yet): contacts keep every held attacker inside
     /// a whole net (`docs/paper_map.md`, "Faults").
-    pub fn release_escaped(&mut self, defenders: &[AgentState], attackers: &[AgentState]) -> Vec<usize> {
-        let corners: Vec<Vec3> = defenders.iter().map(|d| d.position_m).collect();
+    /// `corners_m` are the defenders' positions, by defender id.
+    pub fn release_escaped(&mut self, corners_m: &[Vec3], attackers: &[AgentState]) -> Vec<usize> {
         let faces = &self.net.topology.faces;
         let mut escaped = Vec::new();
         self.enclosed.retain(|&i| {
-            let inside = point_inside_closed_net(attackers[i].position_m, &corners, faces);
+            let inside = point_inside_closed_net(attackers[i].position_m, corners_m, faces);
             if !inside {
                 escaped.push(i);
             }

@@ -189,7 +189,6 @@ pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> Str
     }
     let fates =
         if not_herded.is_empty() { String::from("every attacker herded") } else { not_herded.join(", ") };
-    let lost: Vec<usize> = (0..w.defence.lost.len()).filter(|&j| w.defence.lost[j]).collect();
     let flags =
         if w.gathering_infeasible { "; gathering infeasible (no centre gave the lead ΔT_g)" } else { "" };
     format!(
@@ -205,7 +204,7 @@ pub fn result_line(mission: &Mission, outcome: Outcome, wall_time_s: f64) -> Str
         counted(w.metrics.warnings, "warning"),
         counted(w.metrics.net_contacts, "net contact"),
         w.metrics.min_attacker_gap_to_p_m,
-        listed("defenders lost", lost),
+        listed("defenders lost", w.defence.lost_defenders()),
     )
 }
 
